@@ -1,0 +1,36 @@
+cmake_minimum_required(VERSION 3.25)
+project(imurig VERSION 0.1.0 DESCRIPTION "IMU turntable test rig controller" LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(IMURIG_WERROR "Treat warnings as errors" OFF)
+option(IMURIG_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(IMURIG_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(IMURIG_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(IMURIG_BUILD_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+
+include(cmake/Warnings.cmake)
+include(cmake/Sanitizers.cmake)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(fmt REQUIRED)
+
+# Every target includes from the repository root: #include "estimators/quaternion.hpp".
+add_subdirectory(firmware-protocol)
+add_subdirectory(estimators)
+add_subdirectory(rig)
+
+if(IMURIG_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+
+if(IMURIG_BUILD_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()

@@ -1,0 +1,24 @@
+include(GoogleTest)
+
+# One test executable per folder of tests/, mirroring the tree.
+function(imurig_test_suite name dir)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cpp)
+  if(NOT sources)
+    return()
+  endif()
+  add_executable(${name} ${sources})
+  target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main imurig_warnings)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE
+    IMURIG_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+    IMURIG_RIG_EXE="$<TARGET_FILE:rig>")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120)
+endfunction()
+
+imurig_test_suite(test_estimators estimators imurig_estimators imurig_rig)
+imurig_test_suite(test_rig rig imurig_rig)
+imurig_test_suite(test_firmware_protocol firmware-protocol imurig_firmware_protocol)
+
+if(IMURIG_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,6 @@
+find_package(benchmark REQUIRED)
+file(GLOB IMURIG_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+if(IMURIG_BENCH_SOURCES)
+  add_executable(imurig_bench ${IMURIG_BENCH_SOURCES})
+  target_link_libraries(imurig_bench PRIVATE imurig_rig benchmark::benchmark_main imurig_warnings)
+endif()
