@@ -1,0 +1,145 @@
+#include "rig/io/result_table.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <stdexcept>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+namespace imurig::io {
+namespace {
+
+std::string shortest(double v) {
+  char buf[32];
+  const auto result = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, result.ptr);
+}
+
+std::string text_cell(const Cell& cell, int precision) {
+  if (std::holds_alternative<std::string>(cell)) return std::get<std::string>(cell);
+  if (std::holds_alternative<double>(cell)) {
+    return fmt::format("{:.{}f}", std::get<double>(cell), precision);
+  }
+  if (std::holds_alternative<std::int64_t>(cell))
+    return std::to_string(std::get<std::int64_t>(cell));
+  return "-";
+}
+
+std::string csv_cell(const Cell& cell) {
+  if (std::holds_alternative<double>(cell)) return shortest(std::get<double>(cell));
+  if (std::holds_alternative<std::int64_t>(cell))
+    return std::to_string(std::get<std::int64_t>(cell));
+  if (!std::holds_alternative<std::string>(cell)) return "";
+  const std::string& s = std::get<std::string>(cell);
+  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
+  std::string quoted = "\"";
+  for (char c : s) quoted += (c == '"') ? std::string("\"\"") : std::string(1, c);
+  return quoted + "\"";
+}
+
+bool right_aligned(const Cell& cell) {
+  return !std::holds_alternative<std::string>(cell);
+}
+
+}  // namespace
+
+OutputFormat parse_output_format(std::string_view text) {
+  if (text == "table") return OutputFormat::kTable;
+  if (text == "csv") return OutputFormat::kCsv;
+  if (text == "json") return OutputFormat::kJson;
+  throw std::invalid_argument("--format: '" + std::string(text) +
+                              "' is not one of table, csv, json");
+}
+
+Cell number_or_missing(double value) {
+  if (std::isnan(value)) return std::monostate{};
+  return value;
+}
+
+void ResultTable::add_row(std::vector<Cell> row) {
+  if (row.size() != columns_.size()) {
+    throw std::invalid_argument(fmt::format("result table row has {} cells, the table {} columns",
+                                            row.size(), columns_.size()));
+  }
+  rows_.push_back(std::move(row));
+}
+
+void ResultTable::write(std::ostream& out, OutputFormat format) const {
+  switch (format) {
+    case OutputFormat::kTable:
+      write_table(out);
+      return;
+    case OutputFormat::kCsv:
+      write_csv(out);
+      return;
+    case OutputFormat::kJson:
+      write_json(out);
+      return;
+  }
+}
+
+void ResultTable::write_table(std::ostream& out) const {
+  std::vector<std::size_t> width(columns_.size());
+  std::vector<std::vector<std::string>> texts;
+  texts.reserve(rows_.size());
+  for (std::size_t c = 0; c < columns_.size(); ++c) width[c] = columns_[c].name.size();
+  for (const auto& row : rows_) {
+    std::vector<std::string> line;
+    for (std::size_t c = 0; c < row.size(); ++c) {
+      line.push_back(text_cell(row[c], columns_[c].precision));
+      width[c] = std::max(width[c], line.back().size());
+    }
+    texts.push_back(std::move(line));
+  }
+  std::string header, rule;
+  for (std::size_t c = 0; c < columns_.size(); ++c) {
+    const bool right = !rows_.empty() && right_aligned(rows_.front()[c]);
+    header += (c ? "  " : "") + (right ? fmt::format("{:>{}}", columns_[c].name, width[c])
+                                       : fmt::format("{:<{}}", columns_[c].name, width[c]));
+    rule += (c ? "  " : "") + std::string(width[c], '-');
+  }
+  out << header << '\n' << rule << '\n';
+  for (std::size_t r = 0; r < rows_.size(); ++r) {
+    std::string line;
+    for (std::size_t c = 0; c < columns_.size(); ++c) {
+      const bool right = right_aligned(rows_[r][c]);
+      line += (c ? "  " : "") + (right ? fmt::format("{:>{}}", texts[r][c], width[c])
+                                       : fmt::format("{:<{}}", texts[r][c], width[c]));
+    }
+    while (!line.empty() && line.back() == ' ') line.pop_back();
+    out << line << '\n';
+  }
+}
+
+void ResultTable::write_csv(std::ostream& out) const {
+  for (std::size_t c = 0; c < columns_.size(); ++c) out << (c ? "," : "") << columns_[c].name;
+  out << '\n';
+  for (const auto& row : rows_) {
+    for (std::size_t c = 0; c < row.size(); ++c) out << (c ? "," : "") << csv_cell(row[c]);
+    out << '\n';
+  }
+}
+
+void ResultTable::write_json(std::ostream& out) const {
+  nlohmann::ordered_json array = nlohmann::ordered_json::array();
+  for (const auto& row : rows_) {
+    nlohmann::ordered_json object = nlohmann::ordered_json::object();
+    for (std::size_t c = 0; c < row.size(); ++c) {
+      const Cell& cell = row[c];
+      if (std::holds_alternative<std::string>(cell)) {
+        object[columns_[c].name] = std::get<std::string>(cell);
+      } else if (std::holds_alternative<double>(cell)) {
+        object[columns_[c].name] = std::get<double>(cell);
+      } else if (std::holds_alternative<std::int64_t>(cell)) {
+        object[columns_[c].name] = std::get<std::int64_t>(cell);
+      } else {
+        object[columns_[c].name] = nullptr;
+      }
+    }
+    array.push_back(std::move(object));
+  }
+  out << array.dump(2) << '\n';
+}
+
+}  // namespace imurig::io
