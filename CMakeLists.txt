@@ -31,6 +31,10 @@ if(IMURIG_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 
+if(IMURIG_BUILD_BENCH)
+  add_subdirectory(tests/bench)
+endif()
+
 if(IMURIG_BUILD_FUZZ)
   add_subdirectory(tests/fuzz)
 endif()

@@ -19,6 +19,7 @@ enum Flag : std::uint32_t {
   kFlagMagRejected = 1u << 8,        // magnetometer innovation failed the gate
   kFlagCovarianceRepaired = 1u << 9, // covariance lost symmetry/positivity and was repaired
   kFlagReinitialised = 1u << 10,     // attitude re-initialised after persistent inconsistency
+  kFlagAttitudeInflated = 1u << 11,  // innovation inconsistent at rest: attitude covariance raised
 };
 
 struct Diagnostics {

@@ -18,7 +18,3 @@ endfunction()
 imurig_test_suite(test_estimators estimators imurig_estimators imurig_rig)
 imurig_test_suite(test_rig rig imurig_rig)
 imurig_test_suite(test_firmware_protocol firmware-protocol imurig_firmware_protocol)
-
-if(IMURIG_BUILD_BENCH)
-  add_subdirectory(bench)
-endif()

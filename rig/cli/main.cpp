@@ -1,8 +1,23 @@
+// `rig`: the IMU turntable test rig controller's command line.
+#include <exception>
+#include <iostream>
+
 #include <CLI/CLI.hpp>
 
+#include "rig/cli/commands.hpp"
+
 int main(int argc, char** argv) {
-  CLI::App app{"rig: IMU turntable test rig controller"};
+  CLI::App app{"rig: IMU turntable test rig controller (HZDR sensor-particle qualification)"};
   app.require_subcommand(1);
-  CLI11_PARSE(app, argc, argv);
+  imurig::cli::add_simulate_command(app);
+  imurig::cli::add_estimate_command(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const std::exception& e) {
+    std::cerr << "rig: error: " << e.what() << '\n';
+    return 2;
+  }
   return 0;
 }

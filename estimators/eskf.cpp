@@ -1,0 +1,100 @@
+#include "estimators/eskf.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace imurig::est {
+
+void EskfParams::validate() const {
+  validate_base("eskf");
+  if (!(inflate_nis > 0.0)) {
+    throw std::invalid_argument("eskf parameter 'inflate_nis' must be > 0 (+inf: off)");
+  }
+}
+
+void bind_params(EskfParams& p, ParamBinder& binder) {
+  bind_base_params(p, binder);
+  binder.bind("inflate_nis", p.inflate_nis,
+              "at rest, an innovation NIS above this raises the attitude covariance to match "
+              "(inf: off)");
+}
+
+Eskf::Eskf(const Params& params) : params_(params) {
+  params_.validate();
+  b0_unit_ = params_.b0.normalized();
+  b0_heading_ = std::atan2(params_.b0.y(), params_.b0.x());
+  acc_var_ = (params_.acc_sigma / kGravity) * (params_.acc_sigma / kGravity);
+  const double b0_norm = params_.b0.norm();
+  mag_var_ = (params_.mag_sigma / b0_norm) * (params_.mag_sigma / b0_norm);
+  p_init_ = eskf_detail::initial_covariance<6>(params_, 0.0);
+  reset(Quat::Identity(), Vec3::Zero());
+}
+
+void Eskf::reset(const Quat& q_wb, const Vec3& gyro_bias_rad_s) noexcept {
+  state_ = State{};
+  state_.q_wb = q_wb.normalized();
+  state_.gyro_bias = gyro_bias_rad_s;
+  state_.memory.bias_prior = gyro_bias_rad_s;
+  state_.covariance = p_init_;
+  diag_ = Diagnostics{};
+}
+
+void Eskf::update_gyr(const Vec3& gyr_rad_s, double dt_s) noexcept {
+  eskf_detail::propagate<6>(state_, diag_, params_, gyr_rad_s, dt_s, 0.0, 0.0);
+}
+
+void Eskf::update_acc(const Vec3& acc_mps2) noexcept {
+  diag_.last_flags = 0;
+  if (!eskf_detail::check_vector(acc_mps2, diag_, diag_.rejected_acc)) return;
+  eskf_detail::record_acc(state_.memory, acc_mps2);
+  if (eskf_detail::check_reinit_acc<6>(state_, diag_, params_, b0_unit_, p_init_)) {
+    ++diag_.acc_samples;
+    return;
+  }
+  const Vec3 h = eskf_models::gravity_direction(state_.q_wb);
+  const Mat3 hm = skew(h);  // H_θ = [h_a]×, H_b = 0
+  const auto t = eskf_detail::innovation_terms<6, 3, 3>(state_.covariance, hm);
+  Mat3 sm = t.hph;
+  sm.diagonal().array() += acc_var_;
+  const Vec3 y = acc_mps2.normalized() - h;
+  if (eskf_detail::kalman_correct<6, 3>(state_, diag_, params_, p_init_, hm, t.pht, sm, y,
+                                          params_.inflate_nis)) {
+    ++diag_.acc_samples;
+  } else {
+    diag_.raise(kFlagAccRejected);
+    ++diag_.rejected_acc;
+  }
+}
+
+void Eskf::update_mag(const Vec3& mag_uT) noexcept {
+  diag_.last_flags = 0;
+  if (!eskf_detail::check_vector(mag_uT, diag_, diag_.rejected_mag)) return;
+  eskf_detail::record_mag(state_.memory, mag_uT);
+  if (eskf_detail::check_reinit_mag<6>(state_, diag_, params_, b0_unit_, b0_heading_, p_init_)) {
+    ++diag_.mag_samples;
+    return;
+  }
+  const Vec3 m = state_.memory.mag_dir;
+  const Vec3 h = eskf_models::field_direction(state_.q_wb, b0_unit_);
+  const Mat3 hm = skew(h);  // H_θ = [h_B]×
+  const auto t = eskf_detail::innovation_terms<6, 3, 3>(state_.covariance, hm);
+  Mat3 sm = t.hph;
+  sm.diagonal().array() += mag_var_;
+  if (eskf_detail::kalman_correct<6, 3>(state_, diag_, params_, p_init_, hm, t.pht, sm,
+                                          Vec3(m - h), params_.inflate_nis)) {
+    ++diag_.mag_samples;
+  } else {
+    diag_.raise(kFlagMagRejected);
+    ++diag_.rejected_mag;
+  }
+}
+
+std::optional<Mat3> Eskf::attitude_covariance() const noexcept {
+  return Mat3(state_.covariance.topLeftCorner<3, 3>());
+}
+
+std::optional<Mat3> Eskf::gyro_bias_covariance() const noexcept {
+  return Mat3(state_.covariance.block<3, 3>(3, 3));
+}
+
+}  // namespace imurig::est

@@ -1,0 +1,94 @@
+// `eskf-adaptive`: the paper's outlook ("adapt the accelerometer variance to the measured
+// acceleration", Buntkiel et al., summary) as a general-purpose filter for a free-floating
+// sensor particle. Nothing in it assumes a turntable: no lever arm, no rotation axis.
+//
+// Same state, propagation, injection and re-initialisation as `eskf` (eskf.hpp). Differences:
+// - Accelerometer, un-normalised: h = −g R(q)ᵀ e3 (m/s²), H_θ = [h]×, R = σ² I with
+//     σ² = σ0² + (c·d)²,  d = max(|‖a‖ − g| − 3σ0, √max(0, ‖a − h‖² − 4 tr(H P Hᵀ + σ0² I))),
+//   i.e. the brief's disturbance (norm mismatch, residual after the predicted gravity), each
+//   minus what sensor noise and the filter's own attitude uncertainty already explain. Without
+//   that subtraction d ≈ √3 σ0 at rest and σ would double for no reason.
+//   c = acc_deweight_gain (1.0: a disturbance of d m/s² is treated as noise of σ = d, i.e. the
+//   disturbance direction is unknown); flagged kFlagAccDeweighted when σ > 1.5 σ0.
+// - Feedback risk: a wrong attitude makes ‖a − h‖ large, which would make the filter ignore the
+//   accelerometer that should correct it. Three measures: (1) the residual counts only beyond
+//   4 tr(HPHᵀ), so while the filter knows it is uncertain (after start-up or a reset) it keeps
+//   listening; (2) σ is capped at acc_sigma_max (3 m/s², ≈ 0.3 g), so even a confident wrong
+//   attitude at rest is still pulled back (at the cap the correction is ~0.5 °/s); (3) a large
+//   error at rest (> reset_angle, ‖a‖ ≈ g, low rate) triggers the q-method re-initialisation.
+//   The held d is a peak hold with exponential release (acc_deweight_release, 0.5 s) instead of
+//   a symmetric low-pass: a disturbance de-weights from its first sample (a low-pass would let
+//   the first samples of a shock through at full weight), and trust returns smoothly after it.
+// - Magnetometer: heading only. Scalar update of the heading of the horizontal projection of
+//   R(q) m against B0's horizontal direction, H_θ = e3ᵀ R(q) (eskf_models::heading_jacobian),
+//   σ_ψ = σ_m / ‖B0_h‖, so magnetometer errors never tilt the attitude directly; gated on
+//   |‖m‖ − ‖B0‖| > mag_norm_gate ‖B0‖ (kFlagMagRejected).
+// Why: on a turntable at 270 °/s with r = 0.10 m the centripetal ω²r = 2.2 m/s² is constant in the
+// body frame; `eskf` explains it by a tilt of ≈ 12.7° and by x/y gyro biases.
+#pragma once
+
+#include <optional>
+#include <string_view>
+
+#include "estimators/eskf_common.hpp"
+#include "estimators/estimator.hpp"
+
+namespace imurig::est {
+
+struct EskfAdaptiveParams : EskfBaseParams {
+  /// c: σ² = σ0² + (c·d)² with d the disturbance in m/s² (dimensionless).
+  double acc_deweight_gain = 1.0;
+  /// Cap of the inflated accelerometer σ, m/s² (never ignore the accelerometer completely).
+  double acc_sigma_max = 3.0;
+  /// Low-pass time constant of the disturbance energy, s.
+  double acc_deweight_tau = 0.2;
+  /// Magnetometer norm gate, as a fraction of ‖B0‖.
+  double mag_norm_gate = 0.2;
+
+  void validate() const { validate_adaptive("eskf-adaptive"); }
+  void validate_adaptive(std::string_view filter) const;
+};
+
+/// Binds the shared keys plus acc_deweight_gain, acc_sigma_max, acc_deweight_tau,
+/// mag_norm_gate.
+void bind_params(EskfAdaptiveParams& p, ParamBinder& binder);
+
+class EskfAdaptive final : public AttitudeEstimator {
+ public:
+  using Params = EskfAdaptiveParams;
+  using State = EskfStateT<6>;
+  using Covariance = Eigen::Matrix<double, 6, 6>;
+
+  explicit EskfAdaptive(const Params& params = Params{});
+
+  std::string_view name() const noexcept override { return "eskf-adaptive"; }
+  void update_gyr(const Vec3& gyr_rad_s, double dt_s) noexcept override;
+  void update_acc(const Vec3& acc_mps2) noexcept override;
+  void update_mag(const Vec3& mag_uT) noexcept override;
+  Quat attitude() const noexcept override { return state_.q_wb; }
+  Vec3 gyro_bias() const noexcept override { return state_.gyro_bias; }
+  void reset(const Quat& q_wb, const Vec3& gyro_bias_rad_s) noexcept override;
+  const Diagnostics& diagnostics() const noexcept override { return diag_; }
+  std::optional<Mat3> attitude_covariance() const noexcept override;
+  std::optional<Mat3> gyro_bias_covariance() const noexcept override;
+
+  const Params& params() const noexcept { return params_; }
+  State state() const noexcept { return state_; }
+  void set_state(const State& s) noexcept { state_ = s; }
+  const Covariance& covariance() const noexcept { return state_.covariance; }
+  /// Current (low-passed) accelerometer disturbance d, m/s².
+  double acc_disturbance() const noexcept;
+
+ private:
+  Params params_;
+  Vec3 b0_unit_;
+  double b0_norm_;
+  double b0_heading_;     // rad, atan2(B0_y, B0_x)
+  double b0_horizontal_;  // ‖B0_h‖, µT
+  eskf_detail::RobustAccConfig acc_cfg_;
+  Covariance p_init_;
+  State state_;
+  Diagnostics diag_;
+};
+
+}  // namespace imurig::est

@@ -1,0 +1,42 @@
+// Runs estimators on one (calibrated) recording in the requested initialisation modes: the step of
+// the analysis pipeline that every command shares (simulate, estimate, later the campaign engine).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "estimators/diagnostics.hpp"
+#include "estimators/initialisation.hpp"
+#include "estimators/recording.hpp"
+#include "estimators/registry.hpp"
+#include "estimators/replay.hpp"
+
+namespace imurig::analysis {
+
+struct EstimatorRunConfig {
+  std::vector<std::string> estimators;    // empty: every registered estimator
+  std::vector<est::InitMode> init_modes;  // empty: paper and aligned
+  est::EstimatorSetup setup;              // reference field and parameter overrides
+  double init_window_s = 60.0;            // the paper's "first 60 s" at rest
+};
+
+struct EstimatorRun {
+  std::string estimator;
+  est::InitMode init = est::InitMode::kPaper;
+  est::InitialState initial;
+  std::vector<est::EstimateSample> estimates;  // one per gyro sample
+  est::Diagnostics diagnostics;
+};
+
+/// Every estimator × init mode of `config`, in registry order then paper before aligned.
+std::vector<EstimatorRun> run_estimators(const ImuRecording& recording,
+                                         const EstimatorRunConfig& config);
+
+/// One estimator in one init mode.
+EstimatorRun run_estimator(const ImuRecording& recording, std::string_view name, est::InitMode init,
+                           const est::EstimatorSetup& setup, double init_window_s);
+
+std::string_view to_string(est::InitMode mode);
+est::InitMode parse_init_mode(std::string_view text);
+
+}  // namespace imurig::analysis

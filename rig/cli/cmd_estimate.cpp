@@ -1,0 +1,167 @@
+// `rig estimate`: any estimator on a recording made elsewhere (CSV, sensor frame, SI units).
+// The reference field comes from the rest phase (B0 = [|B_h|, 0, B_v], magnetic-north NED) unless
+// --b0 gives it; the magnetometer hard iron is removed by the circle fit on the motion phase.
+#include <algorithm>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "estimators/initialisation.hpp"
+#include "estimators/registry.hpp"
+#include "estimators/replay.hpp"
+#include "rig/analysis/hard_iron.hpp"
+#include "rig/analysis/run_estimators.hpp"
+#include "rig/cli/commands.hpp"
+#include "rig/io/float_format.hpp"
+#include "rig/io/recording_csv.hpp"
+#include "rig/io/result_table.hpp"
+
+namespace imurig::cli {
+namespace {
+
+struct EstimateOptions {
+  std::string input;
+  std::string estimator;
+  std::vector<std::string> params;
+  std::vector<double> b0;
+  std::string output_frame = "ned";
+  std::string output;
+  std::string init = "aligned";
+  double init_window_s = 60.0;
+  std::string hard_iron = "auto";
+  double motion_threshold_dps = 5.0;
+  std::string format = "table";
+};
+
+// Motion slower than this is not used for the hard-iron circle: the arc would be too short.
+constexpr double kMinMotionForHardIronS = 5.0;
+
+std::string vec_text(const Vec3& v) {
+  return io::format_shortest(v.x()) + "," + io::format_shortest(v.y()) + "," +
+         io::format_shortest(v.z());
+}
+
+void run_estimate(const EstimateOptions& o) {
+  const io::OutputFormat format = io::parse_output_format(o.format);
+  ImuRecording recording = io::read_recording_csv(o.input);
+  if (recording.gyr.size() < 2) {
+    throw std::runtime_error(o.input + ": needs at least two gyro samples, has " +
+                             std::to_string(recording.gyr.size()));
+  }
+  if (recording.acc.empty()) {
+    throw std::runtime_error(o.input +
+                             ": has no accelerometer samples; every estimator needs them");
+  }
+  est::EstimatorSetup setup;
+  for (const std::string& p : o.params) {
+    const std::size_t eq = p.find('=');
+    if (eq == std::string::npos || eq == 0) {
+      throw std::invalid_argument("--param '" + p + "': expected key=value");
+    }
+    setup.overrides.emplace_back(p.substr(0, eq), p.substr(eq + 1));
+  }
+
+  // Rest window: the first init_window_s seconds, or the rest before the first motion.
+  const std::int64_t t0 = recording.gyr.front().t_ns;
+  const est::InitialState rough =
+      est::initial_state(recording, est::InitMode::kPaper, setup.b0_world_uT,
+                         std::min(o.init_window_s, ns_to_s(recording.gyr.back().t_ns - t0)));
+  const std::vector<est::MotionInterval> motion =
+      est::detect_motion(recording, rough.gyro_bias_rad_s, o.motion_threshold_dps * kDegToRad, 1.0);
+  double window_s = std::min(o.init_window_s, ns_to_s(recording.gyr.back().t_ns - t0));
+  if (!motion.empty()) window_s = std::min(window_s, ns_to_s(motion.front().start_ns - t0));
+  if (window_s < 0.5) {
+    throw std::runtime_error(o.input + ": the recording starts in motion (rest phase of " +
+                             io::format_shortest(window_s) +
+                             " s); initialisation needs at least 0.5 s at rest");
+  }
+
+  analysis::HardIronEstimate hard_iron;
+  hard_iron.reason = "not requested";
+  if (o.hard_iron == "auto" && recording.has_magnetometer()) {
+    const auto longest =
+        std::max_element(motion.begin(), motion.end(),
+                         [](const est::MotionInterval& a, const est::MotionInterval& b) {
+                           return a.end_ns - a.start_ns < b.end_ns - b.start_ns;
+                         });
+    if (longest != motion.end() &&
+        ns_to_s(longest->end_ns - longest->start_ns) >= kMinMotionForHardIronS) {
+      hard_iron = analysis::estimate_hard_iron_xy(recording, longest->start_ns, longest->end_ns);
+      analysis::remove_hard_iron(recording, hard_iron);
+    } else {
+      hard_iron.reason = "no motion phase of at least 5 s for the circle fit";
+    }
+  }
+
+  if (!o.b0.empty()) {
+    setup.b0_world_uT = Vec3(o.b0[0], o.b0[1], o.b0[2]);
+  } else if (recording.has_magnetometer()) {
+    setup.b0_world_uT = est::reference_field_from_rest(recording, window_s);
+  }
+
+  const analysis::EstimatorRun run = analysis::run_estimator(
+      recording, o.estimator, analysis::parse_init_mode(o.init), setup, window_s);
+  io::write_estimates_csv(o.output, run.estimates,
+                          o.output_frame == "enu" ? io::OutputFrame::kEnu : io::OutputFrame::kNed);
+
+  io::ResultTable table({{"field"}, {"value"}});
+  auto row = [&](const std::string& k, io::Cell v) { table.add_row({k, std::move(v)}); };
+  row("input", o.input);
+  row("estimator", o.estimator);
+  row("init", o.init);
+  row("gyro_samples", static_cast<std::int64_t>(recording.gyr.size()));
+  row("acc_samples", static_cast<std::int64_t>(recording.acc.size()));
+  row("mag_samples", static_cast<std::int64_t>(recording.mag.size()));
+  row("rest_window_s", window_s);
+  row("b0_uT", vec_text(setup.b0_world_uT) + (o.b0.empty() ? " (from rest)" : " (given)"));
+  row("hard_iron_uT",
+      hard_iron.applied ? vec_text(hard_iron.offset_uT) : "not removed: " + hard_iron.reason);
+  row("initial_bias_rad_s", vec_text(run.initial.gyro_bias_rad_s));
+  row("rejected_gyr", static_cast<std::int64_t>(run.diagnostics.rejected_gyr));
+  row("rejected_acc", static_cast<std::int64_t>(run.diagnostics.rejected_acc));
+  row("rejected_mag", static_cast<std::int64_t>(run.diagnostics.rejected_mag));
+  row("saturated_gyr", static_cast<std::int64_t>(run.diagnostics.saturated_gyr));
+  row("flags", static_cast<std::int64_t>(run.diagnostics.sticky_flags));
+  row("output",
+      o.output + " (" + o.output_frame + ", " + std::to_string(run.estimates.size()) + " rows)");
+  table.write(std::cout, format);
+}
+
+}  // namespace
+
+void add_estimate_command(CLI::App& app) {
+  auto options = std::make_shared<EstimateOptions>();
+  CLI::App* cmd = app.add_subcommand("estimate", "Run one estimator on a recording (CSV)");
+  cmd->add_option("--input", options->input, "Recording CSV: t_s,gx,gy,gz,ax,ay,az,mx,my,mz")
+      ->required();
+  cmd->add_option("--estimator", options->estimator, "dcf, pcf, eskf, eskf-adaptive, eskf-lever")
+      ->required();
+  cmd->add_option("--param", options->params, "Parameter override key=value (repeatable)");
+  cmd->add_option("--b0", options->b0, "Reference field N,E,D in µT (default: from the rest phase)")
+      ->delimiter(',')
+      ->expected(3);
+  cmd->add_option("--output-frame", options->output_frame, "World frame of the output quaternions")
+      ->check(CLI::IsMember({"ned", "enu"}))
+      ->capture_default_str();
+  cmd->add_option("--output", options->output, "Output CSV: t_s,qw,qx,qy,qz,bx,by,bz")->required();
+  cmd->add_option("--init", options->init, "Initialisation mode")
+      ->check(CLI::IsMember({"paper", "aligned"}))
+      ->capture_default_str();
+  cmd->add_option("--init-window", options->init_window_s, "Rest window for initialisation, s")
+      ->capture_default_str();
+  cmd->add_option("--hard-iron", options->hard_iron,
+                  "Remove the magnetometer hard iron (x-y circle)")
+      ->check(CLI::IsMember({"auto", "off"}))
+      ->capture_default_str();
+  cmd->add_option("--motion-threshold", options->motion_threshold_dps,
+                  "Rotation rate that counts as motion, °/s")
+      ->capture_default_str();
+  cmd->add_option("--format", options->format, "Summary format")
+      ->check(CLI::IsMember({"table", "csv", "json"}))
+      ->capture_default_str();
+  cmd->callback([options] { run_estimate(*options); });
+}
+
+}  // namespace imurig::cli

@@ -1,0 +1,136 @@
+// `rig simulate`: the paper's simulation study (Tables 4 and 5) on the simulated turntable and
+// BNO055, every estimator in both initialisation modes.
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "estimators/registry.hpp"
+#include "rig/analysis/study.hpp"
+#include "rig/cli/commands.hpp"
+#include "rig/cli/samples_csv.hpp"
+#include "rig/cli/study_tables.hpp"
+#include "rig/io/result_table.hpp"
+
+namespace imurig::cli {
+namespace {
+
+struct SimulateOptions {
+  std::vector<int> scenarios;
+  std::string profile = "paper";
+  std::vector<std::uint64_t> seeds{1};
+  std::optional<double> mag_delay_ms;
+  std::vector<std::string> estimators;
+  std::string init = "both";
+  std::vector<std::string> params;
+  std::string format = "table";
+  std::string layout = "all";
+  std::string samples_csv;
+  unsigned threads = 0;
+};
+
+est::ParamOverrides parse_overrides(const std::vector<std::string>& params) {
+  est::ParamOverrides out;
+  for (const std::string& p : params) {
+    const std::size_t eq = p.find('=');
+    if (eq == std::string::npos || eq == 0) {
+      throw std::invalid_argument("--param '" + p + "': expected key=value");
+    }
+    out.emplace_back(p.substr(0, eq), p.substr(eq + 1));
+  }
+  return out;
+}
+
+std::vector<est::InitMode> parse_init_modes(const std::string& text) {
+  if (text == "both") return {est::InitMode::kPaper, est::InitMode::kAligned};
+  return {analysis::parse_init_mode(text)};
+}
+
+void run_simulate(const SimulateOptions& o) {
+  const io::OutputFormat format = io::parse_output_format(o.format);
+  analysis::StudyConfig config;
+  config.profile = sim::parse_sim_profile(o.profile);
+  config.mag_delay_ms = o.mag_delay_ms;
+  config.scenarios = o.scenarios;
+  config.seeds = o.seeds;
+  config.threads = o.threads;
+  config.estimators.estimators = o.estimators;
+  config.estimators.init_modes = parse_init_modes(o.init);
+  config.estimators.setup.overrides = parse_overrides(o.params);
+  for (const std::string& name : o.estimators) {
+    if (!est::is_estimator_name(name)) est::make_estimator(name);  // throws naming the known set
+  }
+  // Validate every override once, before the study starts.
+  for (std::string_view name : est::estimator_names()) {
+    est::make_estimator(name, config.estimators.setup);
+  }
+
+  analysis::StudyObserver observer;
+  if (!o.samples_csv.empty()) {
+    const std::filesystem::path dir = o.samples_csv;
+    observer = [dir](const analysis::StudyCase& c) { write_samples_csv(dir, c); };
+  }
+  const std::vector<analysis::StudyRow> rows = analysis::run_study(config, observer);
+
+  if (format != io::OutputFormat::kTable) {
+    full_table(rows).write(std::cout, format);
+    return;
+  }
+  std::cout << "Simulation study: profile " << o.profile
+            << (o.mag_delay_ms ? ", magnetometer delay " + std::to_string(*o.mag_delay_ms) + " ms"
+                               : std::string())
+            << "\n\n";
+  if (o.layout == "all" || o.layout == "paper") {
+    std::cout << "Paper Table 5 layout: 100 x RMSE of quaternion components (dimensionless) and "
+                 "gyro bias (deg/s)\n";
+    paper_table(rows).write_table(std::cout);
+    std::cout << '\n';
+  }
+  if (o.layout == "all" || o.layout == "ours") {
+    std::cout << "Attitude error RMS in degrees: whole record, motion only (_mot), t > 60 s "
+                 "(_gt60); final error, settling time after the table stops, container-frame "
+                 "acceleration RMSE\n";
+    metrics_table(rows).write_table(std::cout);
+  }
+}
+
+}  // namespace
+
+void add_simulate_command(CLI::App& app) {
+  auto options = std::make_shared<SimulateOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "simulate",
+      "Reproduce the paper's simulation study: six turntable scenarios, every estimator");
+  cmd->add_option("--scenario", options->scenarios, "Scenario 1-6 (repeatable; default all six)")
+      ->check(CLI::Range(1, 6));
+  cmd->add_option("--profile", options->profile, "Simulation profile")
+      ->check(CLI::IsMember({"paper", "realistic"}))
+      ->capture_default_str();
+  cmd->add_option("--seed", options->seeds, "Run seed (repeatable)")->capture_default_str();
+  cmd->add_option("--mag-delay-ms", options->mag_delay_ms,
+                  "Magnetometer internal delay in ms (overrides the profile)");
+  cmd->add_option(
+      "--estimator", options->estimators,
+      "Estimator to run (repeatable; default all: dcf pcf eskf eskf-adaptive eskf-lever)");
+  cmd->add_option("--init", options->init, "Initialisation mode")
+      ->check(CLI::IsMember({"paper", "aligned", "both"}))
+      ->capture_default_str();
+  cmd->add_option("--param", options->params,
+                  "Estimator parameter override key=value or estimator.key=value (repeatable)");
+  cmd->add_option("--format", options->format, "Output format")
+      ->check(CLI::IsMember({"table", "csv", "json"}))
+      ->capture_default_str();
+  cmd->add_option("--tables", options->layout, "Which tables to print in table format")
+      ->check(CLI::IsMember({"all", "paper", "ours"}))
+      ->capture_default_str();
+  cmd->add_option("--samples-csv", options->samples_csv,
+                  "Directory for per-sample CSV files (truth, estimate, errors)");
+  cmd->add_option("--threads", options->threads, "Worker threads (0: one per core)")
+      ->capture_default_str();
+  cmd->callback([options] { run_simulate(*options); });
+}
+
+}  // namespace imurig::cli
