@@ -12,6 +12,7 @@ function(imurig_test_suite name dir)
   target_compile_definitions(${name} PRIVATE
     IMURIG_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
     IMURIG_RIG_EXE="$<TARGET_FILE:rig>")
+  add_dependencies(${name} rig)  # CLI tests run the built `rig`
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120)
 endfunction()
 

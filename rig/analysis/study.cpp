@@ -6,17 +6,28 @@
 #include <mutex>
 #include <stdexcept>
 #include <thread>
+#include "estimators/param_binder.hpp"
 
 namespace imurig::analysis {
 
 sim::SimConfig study_sim_config(const StudyConfig& config) {
   sim::SimConfig sim_config = sim::make_sim_config(config.profile);
+  est::ParamBinder binder;
+  sim::bind_params(sim_config, binder);
+  for (const auto& [key, value] : config.sim_overrides) {
+    try {
+      binder.set(key, value);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(std::string("--sim: ") + e.what());
+    }
+  }
   if (config.mag_delay_ms) {
     if (!(*config.mag_delay_ms >= 0.0)) {
       throw std::invalid_argument("--mag-delay-ms must be ≥ 0");
     }
     sim_config.imu.mag.delay_s = *config.mag_delay_ms * 1e-3;
   }
+  sim_config.imu.validate();
   return sim_config;
 }
 

@@ -6,6 +6,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "estimators/metrics.hpp"
@@ -18,8 +19,9 @@ namespace imurig::analysis {
 
 struct StudyConfig {
   sim::SimProfile profile = sim::SimProfile::kPaper;
-  std::optional<double> mag_delay_ms;   // overrides the profile's magnetometer delay
-  std::vector<int> scenarios;           // 1…6; empty: all six
+  std::optional<double> mag_delay_ms;  // overrides the profile's magnetometer delay
+  std::vector<std::pair<std::string, std::string>> sim_overrides;  // key=value of SimConfig
+  std::vector<int> scenarios;                                      // 1…6; empty: all six
   std::vector<std::uint64_t> seeds{1};  // one simulated run per scenario and seed
   EstimatorRunConfig estimators;        // b0 is taken from the simulated world
   est::MetricsOptions metrics;

@@ -26,6 +26,7 @@ struct SimulateOptions {
   std::vector<std::string> estimators;
   std::string init = "both";
   std::vector<std::string> params;
+  std::vector<std::string> sim;
   std::string format = "table";
   std::string layout = "all";
   std::string samples_csv;
@@ -60,6 +61,7 @@ void run_simulate(const SimulateOptions& o) {
   config.estimators.estimators = o.estimators;
   config.estimators.init_modes = parse_init_modes(o.init);
   config.estimators.setup.overrides = parse_overrides(o.params);
+  config.sim_overrides = parse_overrides(o.sim);
   for (const std::string& name : o.estimators) {
     if (!est::is_estimator_name(name)) est::make_estimator(name);  // throws naming the known set
   }
@@ -120,6 +122,9 @@ void add_simulate_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--param", options->params,
                   "Estimator parameter override key=value or estimator.key=value (repeatable)");
+  cmd->add_option("--sim", options->sim,
+                  "Simulator override key=value, e.g. world.radius_m=0 or mag.delay_s=0.01 "
+                  "(repeatable; unknown keys list the known ones)");
   cmd->add_option("--format", options->format, "Output format")
       ->check(CLI::IsMember({"table", "csv", "json"}))
       ->capture_default_str();
