@@ -46,6 +46,36 @@ std::vector<est::TruthSample> metrics_truth(const sim::SimulatedRun& run) {
   return truth;
 }
 
+namespace {
+
+Vec3 reference_field(const StudyConfig& config, const sim::SimConfig& sim_config,
+                     const sim::SimulatedRun& run, const ImuRecording& recording) {
+  ReferenceField mode = config.reference;
+  if (mode == ReferenceField::kByProfile) {
+    mode = config.profile == sim::SimProfile::kPaper ? ReferenceField::kKnownEarthField
+                                                     : ReferenceField::kSensorAtRest;
+  }
+  if (mode == ReferenceField::kKnownEarthField || recording.mag.empty()) {
+    return sim_config.world.b0_world_uT;
+  }
+  // Mean field over the rest window, turned into world axes with the (constant) true rest
+  // attitude: the reference a bench user gets from the rest phase, in the truth's frame.
+  const std::int64_t t0 = recording.mag.front().t_ns;
+  const std::int64_t end =
+      std::min(run.motion_start_ns, t0 + s_to_ns(config.estimators.init_window_s));
+  Vec3 sum = Vec3::Zero();
+  std::size_t n = 0;
+  for (const TriadSample& s : recording.mag) {
+    if (s.t_ns >= end) break;
+    sum += s.v;
+    ++n;
+  }
+  if (n == 0) return sim_config.world.b0_world_uT;
+  return run.truth_at_module(t0).q_wb * (sum / static_cast<double>(n));
+}
+
+}  // namespace
+
 std::vector<StudyRow> run_study_case(const StudyConfig& config, const sim::Scenario& scenario,
                                      std::uint64_t seed, const StudyObserver& observer) {
   const sim::SimConfig sim_config = study_sim_config(config);
@@ -60,7 +90,7 @@ std::vector<StudyRow> run_study_case(const StudyConfig& config, const sim::Scena
   remove_hard_iron(recording, hard_iron);
 
   EstimatorRunConfig estimator_config = config.estimators;
-  estimator_config.setup.b0_world_uT = sim_config.world.b0_world_uT;
+  estimator_config.setup.b0_world_uT = reference_field(config, sim_config, run, recording);
   const std::vector<EstimatorRun> runs = run_estimators(recording, estimator_config);
 
   const std::vector<est::TruthSample> truth = metrics_truth(run);

@@ -17,13 +17,22 @@
 
 namespace imurig::analysis {
 
+/// Where the estimators' reference field comes from.
+enum class ReferenceField {
+  kKnownEarthField,  // the simulated world's B0, as a user would give a known field
+  kSensorAtRest,     // the field this sensor measures at rest, in world axes (design §3): what a
+                     // bench gets when the magnetometer's z offset is not calibrated
+  kByProfile,        // paper: known Earth field; realistic: sensor at rest
+};
+
 struct StudyConfig {
   sim::SimProfile profile = sim::SimProfile::kPaper;
   std::optional<double> mag_delay_ms;  // overrides the profile's magnetometer delay
   std::vector<std::pair<std::string, std::string>> sim_overrides;  // key=value of SimConfig
   std::vector<int> scenarios;                                      // 1…6; empty: all six
   std::vector<std::uint64_t> seeds{1};  // one simulated run per scenario and seed
-  EstimatorRunConfig estimators;        // b0 is taken from the simulated world
+  EstimatorRunConfig estimators;        // b0 is set by `reference`
+  ReferenceField reference = ReferenceField::kByProfile;
   est::MetricsOptions metrics;
   unsigned threads = 0;  // 0: one per core. Results do not depend on it.
 };

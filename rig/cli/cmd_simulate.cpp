@@ -27,6 +27,7 @@ struct SimulateOptions {
   std::string init = "both";
   std::vector<std::string> params;
   std::vector<std::string> sim;
+  std::string reference = "profile";
   std::string format = "table";
   std::string layout = "all";
   std::string samples_csv;
@@ -62,6 +63,9 @@ void run_simulate(const SimulateOptions& o) {
   config.estimators.init_modes = parse_init_modes(o.init);
   config.estimators.setup.overrides = parse_overrides(o.params);
   config.sim_overrides = parse_overrides(o.sim);
+  config.reference = o.reference == "known"  ? analysis::ReferenceField::kKnownEarthField
+                     : o.reference == "rest" ? analysis::ReferenceField::kSensorAtRest
+                                             : analysis::ReferenceField::kByProfile;
   for (const std::string& name : o.estimators) {
     if (!est::is_estimator_name(name)) est::make_estimator(name);  // throws naming the known set
   }
@@ -125,6 +129,11 @@ void add_simulate_command(CLI::App& app) {
   cmd->add_option("--sim", options->sim,
                   "Simulator override key=value, e.g. world.radius_m=0 or mag.delay_s=0.01 "
                   "(repeatable; unknown keys list the known ones)");
+  cmd->add_option("--reference", options->reference,
+                  "Estimators' reference field: known (the world's B0), rest (as the sensor "
+                  "measures it at rest), profile (paper: known, realistic: rest)")
+      ->check(CLI::IsMember({"known", "rest", "profile"}))
+      ->capture_default_str();
   cmd->add_option("--format", options->format, "Output format")
       ->check(CLI::IsMember({"table", "csv", "json"}))
       ->capture_default_str();

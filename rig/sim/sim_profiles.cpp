@@ -48,16 +48,17 @@ SimConfig realistic_config() {
   // chosen so the 25 Hz samples do not line up with the 40 Hz reads.
   c.imu.mag.chip_clock = DeviceClock{1000.0, 0.0123};
 
-  // Gyro and accelerometer per-run errors, drawn from the seed with the BNO055 datasheet's
-  // typical values (Table 0-2) taken as one σ: gyro sensitivity tolerance ±1 %, cross-axis
-  // sensitivity ±1 %, zero-rate offset ±1 °/s; accelerometer sensitivity tolerance ±1 %,
-  // cross-axis ±1 %, zero-g offset ±80 mg.
-  c.imu.gyro.scale_factor_sigma = Vec3::Constant(0.01);
-  c.imu.gyro.misalignment_sigma = 0.01;
-  c.imu.gyro.turn_on_bias_sigma = Vec3::Constant(1.0 * kDegToRad);
-  c.imu.acc.scale_factor_sigma = Vec3::Constant(0.01);
-  c.imu.acc.misalignment_sigma = 0.01;
-  c.imu.acc.turn_on_bias_sigma = Vec3::Constant(0.080 * kStandardGravity);
+  // Gyro and accelerometer per-run errors, drawn from the seed. The BNO055 datasheet's ±
+  // tolerances (Table 0-2: gyro sensitivity ±1 %, cross-axis ±1 %, zero-rate offset ±1 °/s;
+  // accelerometer sensitivity ±1 %, cross-axis ±1 %, zero-g offset ±80 mg) are read as ±3σ bounds
+  // of the production spread: σ = tolerance / 3. (Taking them as 1σ gave 80 mg ≈ 4.6° of
+  // accelerometer tilt per axis, more than any bench module shows.)
+  c.imu.gyro.scale_factor_sigma = Vec3::Constant(0.01 / 3.0);
+  c.imu.gyro.misalignment_sigma = 0.01 / 3.0;
+  c.imu.gyro.turn_on_bias_sigma = Vec3::Constant(1.0 / 3.0 * kDegToRad);
+  c.imu.acc.scale_factor_sigma = Vec3::Constant(0.01 / 3.0);
+  c.imu.acc.misalignment_sigma = 0.01 / 3.0;
+  c.imu.acc.turn_on_bias_sigma = Vec3::Constant(0.080 / 3.0 * kStandardGravity);
 
   // Module clock: the Due's 12 MHz crystal, ±30 ppm a common crystal tolerance (assumption).
   c.imu.module_clock = DeviceClock{30.0, 0.0};
