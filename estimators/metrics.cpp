@@ -40,6 +40,21 @@ void check_aligned(std::span<const TruthSample> truth, std::span<const EstimateS
   }
 }
 
+void check_options(const MetricsOptions& o) {
+  auto require = [](bool ok, const char* field, double value) {
+    if (!ok) {
+      throw std::invalid_argument(std::string("MetricsOptions.") + field +
+                                  " is invalid: " + std::to_string(value));
+    }
+  };
+  require(std::isfinite(o.late_window_start_s) && o.late_window_start_s >= 0.0,
+          "late_window_start_s", o.late_window_start_s);
+  require(std::isfinite(o.settling_threshold_deg) && o.settling_threshold_deg > 0.0,
+          "settling_threshold_deg", o.settling_threshold_deg);
+  require(std::isfinite(o.motion_rate_threshold_rad_s) && o.motion_rate_threshold_rad_s >= 0.0,
+          "motion_rate_threshold_rad_s", o.motion_rate_threshold_rad_s);
+}
+
 bool in_motion(const TruthSample& truth, const MetricsOptions& options) {
   return truth.in_motion || std::abs(truth.table_rate_rad_s) > options.motion_rate_threshold_rad_s;
 }
@@ -64,6 +79,7 @@ AttitudeErrorAngles attitude_error_angles(const Quat& q_true, const Quat& q_est)
 std::vector<ErrorSample> attitude_error_series(std::span<const TruthSample> truth,
                                                std::span<const EstimateSample> estimates,
                                                const MetricsOptions& options) {
+  check_options(options);
   check_aligned(truth, estimates);
   std::vector<ErrorSample> series;
   series.reserve(truth.size());

@@ -136,7 +136,7 @@ struct RunMetrics {
 };
 
 /// All metrics except the container-frame acceleration. Throws std::invalid_argument for empty
-/// input or mismatched timestamps.
+/// input, mismatched timestamps or an invalid option (named).
 RunMetrics compute_run_metrics(std::span<const TruthSample> truth,
                                std::span<const EstimateSample> estimates,
                                const MetricsOptions& options = {});

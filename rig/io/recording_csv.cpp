@@ -185,6 +185,12 @@ class Parser {
       throw std::runtime_error(std::string(source_) + ": no data rows after the header (line " +
                                std::to_string(header_line) + ")");
     }
+    if (rec.gyr.empty() && rec.acc.empty() && rec.mag.empty()) {
+      // Rows whose triads are all empty carry no sample; a recording needs at least one (and
+      // the writer refuses an empty recording, so every accepted file round-trips).
+      throw std::runtime_error(std::string(source_) +
+                               ": no samples (every triad of every row is empty)");
+    }
     return rec;
   }
 
@@ -351,6 +357,9 @@ ImuRecording read_recording_csv(const std::filesystem::path& path) {
 }
 
 std::string format_recording_csv(const ImuRecording& rec) {
+  if (rec.gyr.empty() && rec.acc.empty() && rec.mag.empty()) {
+    throw std::invalid_argument("recording: no samples (a file without samples is not readable)");
+  }
   check_stream(rec.gyr, "gyro");
   check_stream(rec.acc, "accelerometer");
   check_stream(rec.mag, "magnetometer");

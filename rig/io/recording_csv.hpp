@@ -18,7 +18,8 @@
 // - Rejected with std::runtime_error naming file, 1-based line and column, e.g.
 //   "rec.csv:17: column 'ay': 'abc' is not a number": a partially filled triad, a field that is not
 //   a number, NaN or ±inf, a missing or extra column, a t_s not after the previous sample of the
-//   same sensor, an empty file (no header), a header mismatch, a file with no data rows.
+//   same sensor, an empty file (no header), a header mismatch, a file with no data rows or no
+//   samples at all.
 //
 // Estimates format (output only): t_s,qw,qx,qy,qz,bx,by,bz — time, attitude quaternion
 // (Hamilton, scalar first, body → world; world NED or ENU), gyro bias in rad/s (sensor frame).
@@ -50,9 +51,9 @@ ImuRecording parse_recording_csv(std::string_view text, std::string_view source_
 /// Reads and parses a recording CSV file (errors name the path as given).
 ImuRecording read_recording_csv(const std::filesystem::path& path);
 
-/// Recording as CSV text (one row per distinct timestamp). Throws std::invalid_argument when a
-/// sensor's timestamps do not increase strictly or a value is not finite (it could not be read
-/// back), naming the sensor and sample index.
+/// Recording as CSV text (one row per distinct timestamp). Throws std::invalid_argument when it
+/// could not be read back: no samples at all, a sensor's timestamps not strictly increasing, or a
+/// value not finite (naming the sensor and sample index).
 std::string format_recording_csv(const ImuRecording& recording);
 
 /// Writes format_recording_csv() to `path`. Throws std::runtime_error naming the path when the

@@ -353,6 +353,12 @@ TEST(Metrics, ComputeAllIncludesContainerAccelerationAndChecksAlignment) {
   shifted.pop_back();
   EXPECT_THROW(compute_run_metrics(truth, shifted), std::invalid_argument);
   EXPECT_THROW(compute_run_metrics({}, {}), std::invalid_argument);
+  MetricsOptions bad;
+  bad.settling_threshold_deg = 0.0;
+  EXPECT_THROW(compute_run_metrics(truth, est, bad), std::invalid_argument);
+  bad = {};
+  bad.late_window_start_s = std::nan("");
+  EXPECT_THROW(compute_run_metrics(truth, est, bad), std::invalid_argument);
 }
 
 TEST(Metrics, MarkMotionFromIntervals) {

@@ -199,6 +199,9 @@ TEST(RecordingCsv, EveryErrorNamesFileLineAndColumn) {
   expect_error("\xEF\xBB\xBF# only a comment\r\n\r\n",
                "rec.csv: empty file (no header line t_s,gx,gy,gz,ax,ay,az,mx,my,mz)");
   expect_error(kHeader, "rec.csv: no data rows after the header (line 1)");
+  // Found by the fuzzer: rows without any sample would write back as a header-only file.
+  expect_error(kHeader + "0.0,,,,,,,,,\n",
+               "rec.csv: no samples (every triad of every row is empty)");
   expect_error("t_s,gx,gy,gz,ax,ay,az,mx,my,mZ\n" + ok,
                "rec.csv:1: header: column 10 is 'mZ', expected 'mz' (header "
                "t_s,gx,gy,gz,ax,ay,az,mx,my,mz)");
@@ -224,7 +227,15 @@ TEST(RecordingCsv, ReadErrorsNameThePath) {
     EXPECT_EQ(std::string(e.what()).rfind(missing.string() + ": cannot open for reading", 0), 0u)
         << e.what();
   }
-  EXPECT_THROW(write_recording_csv(missing, ImuRecording{}), std::runtime_error);
+  ImuRecording one;
+  one.gyr = {{0, Vec3(1, 2, 3)}};
+  try {
+    write_recording_csv(missing, one);
+    ADD_FAILURE() << "no exception";
+  } catch (const std::runtime_error& e) {
+    EXPECT_EQ(std::string(e.what()).rfind(missing.string() + ": cannot open for writing", 0), 0u)
+        << e.what();
+  }
 
   // Errors from a file carry its path as the source name.
   const std::filesystem::path bad =
@@ -248,6 +259,7 @@ TEST(RecordingCsv, WriterRefusesWhatItCouldNotReadBack) {
   EXPECT_THROW(format_recording_csv(rec), std::invalid_argument);
   rec.gyr = {{0, Vec3(1, std::nan(""), 3)}};
   EXPECT_THROW(format_recording_csv(rec), std::invalid_argument);
+  EXPECT_THROW(format_recording_csv(ImuRecording{}), std::invalid_argument);
 }
 
 TEST(RecordingCsv, EstimatesInNedAndEnu) {
