@@ -40,9 +40,19 @@ void apply_overrides(std::string_view name, const ParamOverrides& overrides, Par
   }
 }
 
-// Builds the Params of one estimator type, runs `use(params, binder)`.
+void set_reference_field(MahonyParams& p, const Vec3& b0) {
+  p.b0_world_uT = b0;
+}
+void set_reference_field(EskfBaseParams& p, const Vec3& b0) {
+  p.b0 = b0;
+}
+
+// Builds the Params of one estimator type (defaults, reference field, overrides) and hands them
+// with their binder to `use`.
 template <typename Params, typename Use>
-auto with_params(std::string_view name, const EstimatorSetup& setup, Params params, Use use) {
+auto with_params(std::string_view name, const EstimatorSetup& setup, Use& use) {
+  Params params;
+  set_reference_field(params, setup.b0_world_uT);
   ParamBinder binder;
   bind_params(params, binder);
   apply_overrides(name, setup.overrides, binder);
@@ -51,34 +61,10 @@ auto with_params(std::string_view name, const EstimatorSetup& setup, Params para
 
 template <typename Use>
 auto dispatch(std::string_view name, const EstimatorSetup& setup, Use use) {
-  if (name == "dcf" || name == "pcf") {
-    MahonyParams p;
-    p.b0_world_uT = setup.b0_world_uT;
-    return with_params(name, setup, p, [&](MahonyParams& params, ParamBinder& binder) {
-      return use(params, binder);
-    });
-  }
-  if (name == "eskf") {
-    EskfParams p;
-    p.b0 = setup.b0_world_uT;
-    return with_params(name, setup, p, [&](EskfParams& params, ParamBinder& binder) {
-      return use(params, binder);
-    });
-  }
-  if (name == "eskf-adaptive") {
-    EskfAdaptiveParams p;
-    p.b0 = setup.b0_world_uT;
-    return with_params(name, setup, p, [&](EskfAdaptiveParams& params, ParamBinder& binder) {
-      return use(params, binder);
-    });
-  }
-  if (name == "eskf-lever") {
-    EskfLeverParams p;
-    p.b0 = setup.b0_world_uT;
-    return with_params(name, setup, p, [&](EskfLeverParams& params, ParamBinder& binder) {
-      return use(params, binder);
-    });
-  }
+  if (name == "dcf" || name == "pcf") return with_params<MahonyParams>(name, setup, use);
+  if (name == "eskf") return with_params<EskfParams>(name, setup, use);
+  if (name == "eskf-adaptive") return with_params<EskfAdaptiveParams>(name, setup, use);
+  if (name == "eskf-lever") return with_params<EskfLeverParams>(name, setup, use);
   std::string known;
   for (std::string_view n : kNames) known += (known.empty() ? "" : ", ") + std::string(n);
   throw std::invalid_argument("unknown estimator '" + std::string(name) + "' (known: " + known +
