@@ -1,5 +1,7 @@
 #include "estimators/eskf.hpp"
 
+#include <limits>
+
 #include <cmath>
 #include <stdexcept>
 
@@ -51,14 +53,13 @@ void Eskf::update_acc(const Vec3& acc_mps2) noexcept {
     ++diag_.acc_samples;
     return;
   }
+  // H_θ = [h_a]×, H_b = 0, R = (σ_a/g)² I.
   const Vec3 h = eskf_models::gravity_direction(state_.q_wb);
-  const Mat3 hm = skew(h);  // H_θ = [h_a]×, H_b = 0
-  const auto t = eskf_detail::innovation_terms<6, 3, 3>(state_.covariance, hm);
-  Mat3 sm = t.hph;
-  sm.diagonal().array() += acc_var_;
-  const Vec3 y = acc_mps2.normalized() - h;
-  if (eskf_detail::kalman_correct<6, 3>(state_, diag_, params_, p_init_, hm, t.pht, sm, y,
-                                          params_.inflate_nis)) {
+  const Vec3 y = state_.memory.acc_dir - h;  // â − h_a (record_acc normalised it)
+  update_acquisition(y);
+  if (eskf_detail::kalman_correct(state_, diag_, params_, p_init_,
+                                  eskf_detail::direction_measurement<6>(state_.covariance, h, y),
+                                  acc_var_, inflation_threshold())) {
     ++diag_.acc_samples;
   } else {
     diag_.raise(kFlagAccRejected);
@@ -75,18 +76,33 @@ void Eskf::update_mag(const Vec3& mag_uT) noexcept {
     return;
   }
   const Vec3 m = state_.memory.mag_dir;
+  // H_θ = [h_B]×, R = (σ_m/‖B0‖)² I.
   const Vec3 h = eskf_models::field_direction(state_.q_wb, b0_unit_);
-  const Mat3 hm = skew(h);  // H_θ = [h_B]×
-  const auto t = eskf_detail::innovation_terms<6, 3, 3>(state_.covariance, hm);
-  Mat3 sm = t.hph;
-  sm.diagonal().array() += mag_var_;
-  if (eskf_detail::kalman_correct<6, 3>(state_, diag_, params_, p_init_, hm, t.pht, sm,
-                                          Vec3(m - h), params_.inflate_nis)) {
+  if (eskf_detail::kalman_correct(
+          state_, diag_, params_, p_init_,
+          eskf_detail::direction_measurement<6>(state_.covariance, h, Vec3(m - h)), mag_var_,
+          inflation_threshold())) {
     ++diag_.mag_samples;
   } else {
     diag_.raise(kFlagMagRejected);
     ++diag_.rejected_mag;
   }
+}
+
+void Eskf::update_acquisition(const Vec3& acc_residual) noexcept {
+  EskfMemory& m = state_.memory;
+  if (m.acquired) return;
+  // Consistent: the gravity direction within 3 σ of the prediction.
+  if (acc_residual.squaredNorm() < 9.0 * acc_var_) {
+    if (m.consistent_since_s < 0.0) m.consistent_since_s = m.time_s;
+    m.acquired = m.time_s - m.consistent_since_s >= kAcquisitionHoldS;
+  } else {
+    m.consistent_since_s = -1.0;
+  }
+}
+
+double Eskf::inflation_threshold() const noexcept {
+  return state_.memory.acquired ? std::numeric_limits<double>::infinity() : params_.inflate_nis;
 }
 
 std::optional<Mat3> Eskf::attitude_covariance() const noexcept {

@@ -73,11 +73,16 @@ class Eskf final : public AttitudeEstimator {
   const Covariance& covariance() const noexcept { return state_.covariance; }
 
  private:
+  // Seconds the gravity residual must stay within 3σ before acquisition ends (see EskfMemory).
+  static constexpr double kAcquisitionHoldS = 2.0;
+  void update_acquisition(const Vec3& acc_residual) noexcept;
+  double inflation_threshold() const noexcept;
+
   Params params_;
   Vec3 b0_unit_;
   double b0_heading_;  // rad, atan2(B0_y, B0_x), for the re-initialisation monitor
-  double acc_var_;  // (σ_a/g)²
-  double mag_var_;  // (σ_m/‖B0‖)²
+  double acc_var_;     // (σ_a/g)²
+  double mag_var_;     // (σ_m/‖B0‖)²
   Covariance p_init_;
   State state_;
   Diagnostics diag_;

@@ -10,8 +10,8 @@ namespace imurig::est {
 void EskfAdaptiveParams::validate_adaptive(std::string_view filter) const {
   validate_base(filter);
   const auto fail = [&](std::string_view field, std::string_view what) {
-    throw std::invalid_argument(std::string(filter) + " parameter '" + std::string(field) +
-                                "' " + std::string(what));
+    throw std::invalid_argument(std::string(filter) + " parameter '" + std::string(field) + "' " +
+                                std::string(what));
   };
   if (!(std::isfinite(acc_deweight_gain) && acc_deweight_gain >= 0.0)) {
     fail("acc_deweight_gain", "must be finite and >= 0");

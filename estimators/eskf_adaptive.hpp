@@ -4,27 +4,35 @@
 //
 // Same state, propagation, injection and re-initialisation as `eskf` (eskf.hpp). Differences:
 // - Accelerometer, un-normalised: h = −g R(q)ᵀ e3 (m/s²), H_θ = [h]×, R = σ² I with
-//     σ² = σ0² + (c·d)²,  d = max(|‖a‖ − g| − 3σ0, √max(0, ‖a − h‖² − 4 tr(H P Hᵀ + σ0² I))),
-//   i.e. the brief's disturbance (norm mismatch, residual after the predicted gravity), each
-//   minus what sensor noise and the filter's own attitude uncertainty already explain. Without
-//   that subtraction d ≈ √3 σ0 at rest and σ would double for no reason.
-//   c = acc_deweight_gain (1.0: a disturbance of d m/s² is treated as noise of σ = d, i.e. the
-//   disturbance direction is unknown); flagged kFlagAccDeweighted when σ > 1.5 σ0.
+//     σ² = min(σ0² + (c·d)², σ_max²),
+//   d² = the larger of the low-passed excess energies (time constant acc_deweight_tau, 0.2 s)
+//     e_norm = (‖a‖ − g)² − σ0²           (norm mismatch: attitude-independent),
+//     e_res  = ‖a − h‖² − tr(H P Hᵀ) − 3σ0²  (residual after the predicted gravity),
+//   i.e. the brief's d = max(|‖a‖ − g|, ‖a − g h_a(q)‖), each minus what sensor noise and the
+//   filter's own attitude uncertainty already explain. Without the subtraction d ≈ √3 σ0 at rest
+//   and σ would double for no reason; without the low-pass, noise alone would de-weight. Noise
+//   averages to zero in the low-pass (each sample is floored at −3σ0², so a large start-up P
+//   cannot bank "negative disturbance"), while a real disturbance's energy d² passes: a 2.2 m/s²
+//   centripetal acceleration gives σ ≈ 2.2 m/s². c = acc_deweight_gain = 1: a disturbance of
+//   d m/s² is treated as noise of σ = d (its direction is unknown). The energy, not d, is
+//   filtered, so a shock de-weights from its first sample (a step of d gives d²/20 at once).
+//   Flagged kFlagAccDeweighted when σ > 1.5 σ0.
 // - Feedback risk: a wrong attitude makes ‖a − h‖ large, which would make the filter ignore the
 //   accelerometer that should correct it. Three measures: (1) the residual counts only beyond
-//   4 tr(HPHᵀ), so while the filter knows it is uncertain (after start-up or a reset) it keeps
-//   listening; (2) σ is capped at acc_sigma_max (3 m/s², ≈ 0.3 g), so even a confident wrong
-//   attitude at rest is still pulled back (at the cap the correction is ~0.5 °/s); (3) a large
-//   error at rest (> reset_angle, ‖a‖ ≈ g, low rate) triggers the q-method re-initialisation.
-//   The held d is a peak hold with exponential release (acc_deweight_release, 0.5 s) instead of
-//   a symmetric low-pass: a disturbance de-weights from its first sample (a low-pass would let
-//   the first samples of a shock through at full weight), and trust returns smoothly after it.
+//   tr(HPHᵀ), so while the filter knows it is uncertain (start-up, after a reset) it keeps
+//   listening; (2) σ is capped at acc_sigma_max (3 m/s² ≈ 0.3 g), so even a confident wrong
+//   attitude at rest is still pulled back; (3) a persistent large error at rest (> reset_angle
+//   for reset_time, ‖a‖ ≈ g, low rate) re-initialises from the q-method. eskf's immediate
+//   covariance inflation is not used here: at rest a sudden horizontal acceleration looks
+//   exactly like an attitude error and must be de-weighted, not believed.
 // - Magnetometer: heading only. Scalar update of the heading of the horizontal projection of
 //   R(q) m against B0's horizontal direction, H_θ = e3ᵀ R(q) (eskf_models::heading_jacobian),
-//   σ_ψ = σ_m / ‖B0_h‖, so magnetometer errors never tilt the attitude directly; gated on
-//   |‖m‖ − ‖B0‖| > mag_norm_gate ‖B0‖ (kFlagMagRejected).
+//   R = σ_ψ² + leak P_θθ leakᵀ with σ_ψ = σ_m / ‖B0_h‖ and leak the tilt part of the exact
+//   Jacobian, so magnetometer errors never tilt the attitude and an uncertain tilt weakens the
+//   heading update; gated on |‖m‖ − ‖B0‖| > mag_norm_gate ‖B0‖ (kFlagMagRejected).
 // Why: on a turntable at 270 °/s with r = 0.10 m the centripetal ω²r = 2.2 m/s² is constant in the
-// body frame; `eskf` explains it by a tilt of ≈ 12.7° and by x/y gyro biases.
+// body frame; `eskf` explains it by a tilt and by x/y gyro biases (test_eskf.cpp measures the
+// motion-phase error of both).
 #pragma once
 
 #include <optional>

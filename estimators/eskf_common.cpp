@@ -27,8 +27,8 @@ double eskf_default_mag_sigma() {
 namespace {
 
 [[noreturn]] void fail(std::string_view filter, std::string_view field, std::string_view what) {
-  throw std::invalid_argument(std::string(filter) + " parameter '" + std::string(field) +
-                              "' " + std::string(what));
+  throw std::invalid_argument(std::string(filter) + " parameter '" + std::string(field) + "' " +
+                              std::string(what));
 }
 
 void require_positive(std::string_view filter, std::string_view field, double v) {
@@ -201,9 +201,8 @@ bool reinit_attitude(const Quat& q_wb, const EskfMemory& m, const EskfBaseParams
     const double b0_norm = p.b0.norm();
     const double w_acc = (kGravity / p.acc_sigma) * (kGravity / p.acc_sigma);
     const double w_mag = (b0_norm / p.mag_sigma) * (b0_norm / p.mag_sigma);
-    const QMethodResult r =
-        two_vector_attitude(VectorObservation{m.acc_dir, -Vec3::UnitZ(), w_acc},
-                            VectorObservation{m.mag_dir, b0_unit, w_mag});
+    const QMethodResult r = two_vector_attitude(VectorObservation{m.acc_dir, -Vec3::UnitZ(), w_acc},
+                                                VectorObservation{m.mag_dir, b0_unit, w_mag});
     if (r.status == QMethodStatus::kOk) {
       q_new = r.q_wb;
       return true;
@@ -213,8 +212,7 @@ bool reinit_attitude(const Quat& q_wb, const EskfMemory& m, const EskfBaseParams
   return true;
 }
 
-double disturbance_sq(EskfMemory& m, double excess_res, double excess_norm,
-                      double tau_s) noexcept {
+double disturbance_sq(EskfMemory& m, double excess_res, double excess_norm, double tau_s) noexcept {
   // The first sample counts as one time constant old: weight 1 − e⁻¹.
   const double dt = m.have_excess ? std::max(0.0, m.time_s - m.excess_time_s) : tau_s;
   const double a = 1.0 - std::exp(-dt / tau_s);

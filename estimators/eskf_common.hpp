@@ -8,6 +8,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -52,10 +53,10 @@ struct EskfBaseParams {
   /// Assumed σ of the true rate beyond the range on a saturated axis, rad/s (0.5 × range): the
   /// clipped step adds (excess · dt)² to that axis' attitude variance instead of being dropped.
   double gyro_saturation_excess = 0.5 * kGyroRangeRadS;
-  /// Re-initialisation (documented in eskf.hpp): at a rotation rate below reset_rate (rad/s),
-  /// with ‖a‖ within reset_norm_tol (fraction) of g, an accelerometer direction further than
-  /// reset_angle (rad) and 5 σ from the predicted gravity for reset_time (s) resets the attitude
-  /// from the q-method. reset_angle ≥ π disables it.
+  /// Re-initialisation (documented in eskf.hpp): at a measured rotation rate below reset_rate
+  /// (rad/s), with ‖a‖ within reset_norm_tol (fraction) of g, an accelerometer direction (eskf:
+  /// also a magnetometer heading) further than reset_angle (rad) and 5 σ from the prediction
+  /// for reset_time (s) resets the attitude from the q-method. reset_angle ≥ π disables it.
   double reset_rate = 0.2;
   double reset_angle = 0.1;
   double reset_time = 1.0;
@@ -79,9 +80,9 @@ struct InconsistencyStreak {
 /// Filter memory besides nominal state and covariance, so that state() / set_state() checkpoint
 /// a filter and resume it bit-exactly.
 struct EskfMemory {
-  double time_s = 0.0;         // sum of accepted gyro dt since reset (the filter's state time)
-  Vec3 omega = Vec3::Zero();   // latest bias-corrected, clipped rate ω = ω_m − b (rad/s)
-  Vec3 rate = Vec3::Zero();    // latest clipped measured rate ω_m (rad/s)
+  double time_s = 0.0;        // sum of accepted gyro dt since reset (the filter's state time)
+  Vec3 omega = Vec3::Zero();  // latest bias-corrected, clipped rate ω = ω_m − b (rad/s)
+  Vec3 rate = Vec3::Zero();   // latest clipped measured rate ω_m (rad/s)
   bool have_gyro = false;
   Vec3 rate_lp1 = Vec3::Zero();  // two-stage low-pass of ω_m for the smoothed ω̇ (eskf-lever)
   Vec3 rate_lp2 = Vec3::Zero();
@@ -99,6 +100,12 @@ struct EskfMemory {
   Vec3 bias_prior = Vec3::Zero();  // the bias given to reset(); re-initialisation restarts there
   InconsistencyStreak acc_streak;  // re-initialisation monitors
   InconsistencyStreak mag_streak;
+  // Acquisition (eskf): covariance inflation is allowed only until the gravity residual has
+  // stayed consistent for kAcquisitionHoldS after reset(). Later large innovations (e.g. after
+  // fast motion, when the bias is off) must be learned through the normal gain, not absorbed by
+  // an inflated attitude covariance that leaves the bias wrong.
+  bool acquired = false;
+  double consistent_since_s = -1.0;  // state time since which the residual is consistent
 };
 
 /// Nominal state, covariance and memory. N = 6: [δθ, δb]; N = 9: [δθ, δb, δr].
@@ -120,7 +127,7 @@ namespace eskf_detail {
 bool sanitize_gyro(const Vec3& gyr, double dt, const EskfBaseParams& p, Diagnostics& diag,
                    Vec3& clipped, Vec3& saturation_var) noexcept;
 
-/// Finite and non-zero (norm > 1e-9 of the expected magnitude scale); raises and counts otherwise.
+/// Finite and non-zero (norm ≥ 1e-6 m/s² or µT); raises and counts otherwise.
 bool check_vector(const Vec3& v, Diagnostics& diag, std::uint64_t& rejected) noexcept;
 
 /// q_wb ⊗ Exp(−δθ) that rotates the predicted gravity direction onto the measured one by the
@@ -170,17 +177,18 @@ MatN<N> initial_covariance(const EskfBaseParams& p, double lever_sigma) {
   return d.asDiagonal();
 }
 
-/// Symmetrises P and repairs a lost positive diagonal (non-finite or ≤ 0 entry): the matrix is
-/// replaced by its initial diagonal there, the cross terms of that state cleared. Returns true
-/// when it repaired something.
+/// Repairs a lost positive diagonal (non-finite or ≤ 0 entry): that state's row and column are
+/// cleared and its initial variance restored; a non-finite entry anywhere (seen through the sum,
+/// one reduction) restores the whole initial covariance. P itself is kept exactly symmetric by
+/// construction (every update writes one triangle of blocks and mirrors it; diagonal blocks are
+/// symmetrised), so no full symmetrisation pass is needed. Returns true when it repaired.
 template <int N>
-bool symmetrise_and_repair(MatN<N>& p, const MatN<N>& p_init) noexcept {
-  p = 0.5 * (p + p.transpose()).eval();
-  bool repaired = false;
-  if (!p.allFinite()) {
+bool repair_covariance(MatN<N>& p, const MatN<N>& p_init) noexcept {
+  if (!std::isfinite(p.sum())) {
     p = p_init;
     return true;
   }
+  bool repaired = false;
   for (int i = 0; i < N; ++i) {
     if (p(i, i) > 0.0) continue;
     p.row(i).setZero();
@@ -193,7 +201,8 @@ bool symmetrise_and_repair(MatN<N>& p, const MatN<N>& p_init) noexcept {
 
 /// One gyro step (paper eqs. (1)–(2), Solà §7.2): nominal q ← q ⊗ Exp(ω dt), ω = ω_m − b;
 /// P ← F P Fᵀ + Q with F = I except F_θθ = Exp(ω dt)ᵀ and F_θb = −J_r(ω dt) dt, exploiting the
-/// 3×3 block structure (only the θ rows and columns change). Q = diag(N² dt + sat, K² dt, σ_rw² dt).
+/// 3×3 block structure (only the θ rows and columns change).
+/// Q = diag(N² dt + saturation, K² dt (, σ_rw² dt)).
 template <int N>
 bool propagate(EskfStateT<N>& s, Diagnostics& diag, const EskfBaseParams& p, const Vec3& gyr,
                double dt, double lever_walk_var_rate, double omega_dot_tau) noexcept {
@@ -204,19 +213,28 @@ bool propagate(EskfStateT<N>& s, Diagnostics& diag, const EskfBaseParams& p, con
 
   const Vec3 omega = clipped - s.gyro_bias;
   const eskf_models::RotationStep step = eskf_models::rotation_step(omega * dt);
-  const eskf_models::ErrorTransition f = eskf_models::error_transition(step, dt);
-
+  // P ← F P Fᵀ by 3×3 blocks (b and r rows of F are identity rows), with A = F_θθ = Exp(ω dt)ᵀ
+  // and B = F_θb = −J_r(ω dt) dt (eskf_models::error_transition, written out here):
+  //   X = A P_θb + B P_bb = P'_θb,  P'_θθ = (A P_θθ + B P_bθ) Aᵀ + X Bᵀ,  P'_θr = A P_θr + B P_br.
   MatN<N>& pm = s.covariance;
-  const Eigen::Matrix<double, 3, N> top =
-      f.theta_theta * pm.template topRows<3>() + f.theta_bias * pm.template middleRows<3>(3);
-  pm.template topRows<3>() = top;
-  const Eigen::Matrix<double, N, 3> left = pm.template leftCols<3>() * f.theta_theta.transpose() +
-                                           pm.template middleCols<3>(3) * f.theta_bias.transpose();
-  pm.template leftCols<3>() = left;
+  const auto a = step.rotation.transpose();
+  const Mat3 b = -dt * step.right_jacobian;
+  const Mat3 p_tb = pm.template block<3, 3>(0, 3);
+  const Mat3 x = a * p_tb + b * pm.template block<3, 3>(3, 3);
+  const Mat3 y = a * pm.template block<3, 3>(0, 0) + b * p_tb.transpose();
+  Mat3 p_tt = y * a.transpose() + x * b.transpose();
   for (int i = 0; i < 3; ++i) {
-    pm(i, i) += (p.gyro_noise[i] * p.gyro_noise[i] + saturation_var[i] * dt) * dt;
+    p_tt(i, i) += (p.gyro_noise[i] * p.gyro_noise[i] + saturation_var[i] * dt) * dt;
     pm(3 + i, 3 + i) += p.gyro_bias_walk[i] * p.gyro_bias_walk[i] * dt;
-    if constexpr (N == 9) pm(6 + i, 6 + i) += lever_walk_var_rate * dt;
+  }
+  pm.template block<3, 3>(0, 0) = 0.5 * (p_tt + p_tt.transpose());
+  pm.template block<3, 3>(0, 3) = x;
+  pm.template block<3, 3>(3, 0) = x.transpose();
+  if constexpr (N == 9) {
+    const Mat3 p_tr = a * pm.template block<3, 3>(0, 6) + b * pm.template block<3, 3>(3, 6);
+    pm.template block<3, 3>(0, 6) = p_tr;
+    pm.template block<3, 3>(6, 0) = p_tr.transpose();
+    pm.template block<3, 3>(6, 6).diagonal().array() += lever_walk_var_rate * dt;
   }
 
   s.q_wb = eskf_models::propagate_attitude(s.q_wb, step);
@@ -245,97 +263,135 @@ bool propagate(EskfStateT<N>& s, Diagnostics& diag, const EskfBaseParams& p, con
   return true;
 }
 
-/// Innovation covariance pieces for H with nonzero entries only in the first C error states:
-/// PHᵀ (N×M) and S = H P Hᵀ (M×M, without R).
+inline constexpr double kNoInflation = std::numeric_limits<double>::infinity();
+
+/// A linearised measurement y ≈ H δx + v with isotropic noise, v ~ N(0, r I): H (M×C) has
+/// nonzero entries only in the first C error states. U = P Hᵀ and tr(H P Hᵀ) are computed once
+/// with the prior P (the de-weighting needs the trace before it can choose r).
 template <int N, int M, int C>
-struct InnovationTerms {
-  Eigen::Matrix<double, N, M> pht;
-  Eigen::Matrix<double, M, M> hph;
+struct Measurement {
+  Eigen::Matrix<double, M, C> h;
+  Eigen::Matrix<double, M, 1> y;
+  Eigen::Matrix<double, N, M> u;  // P Hᵀ
+  double hph_trace = 0.0;         // tr(H P Hᵀ)
+  double null_sq = 0.0;           // squared residual in directions H cannot see (for the NIS)
 };
 
 template <int N, int M, int C>
-InnovationTerms<N, M, C> innovation_terms(const MatN<N>& pm,
-                                          const Eigen::Matrix<double, M, C>& h) noexcept {
-  InnovationTerms<N, M, C> t;
-  t.pht.noalias() = pm.template leftCols<C>() * h.transpose();
-  t.hph.noalias() = h * t.pht.template topRows<C>();
-  return t;
+Measurement<N, M, C> measurement(const MatN<N>& pm, const Eigen::Matrix<double, M, C>& h,
+                                 const Eigen::Matrix<double, M, 1>& y) noexcept {
+  Measurement<N, M, C> z;
+  z.h = h;
+  z.y = y;
+  z.u = pm.template leftCols<C>().lazyProduct(h.transpose());  // no GEMM path for 9×9
+  z.hph_trace = 0.0;
+  for (int i = 0; i < M; ++i) z.hph_trace += h.row(i).dot(z.u.col(i).template head<C>());
+  return z;
 }
 
-/// Kalman correction, error injection and reset (Solà §6.2–§6.3):
-///   K = PHᵀ S⁻¹, δx = K y, P ← P − K S Kᵀ (standard form, then symmetrised: the gain is the exact
-///   optimum for this P and S, so the standard form equals the Joseph form up to round-off, which
-///   symmetrisation and the diagonal check absorb at a third of the Joseph form's cost);
-///   q ← q ⊗ Exp(δθ), b ← b + δb (, r ← r + δr);
+/// A direction measurement with H_θ = [h]× (eskf's accelerometer and magnetometer, the
+/// eskf-adaptive accelerometer): [h]× has rank 2, so with isotropic noise the update is exactly
+/// the same in the orthonormal basis (e1, e2, ĥ) of the measurement space, whose ĥ row of H is
+/// zero. Only the two rows e_kᵀ[h]× = (e_k × h)ᵀ are processed (a third less work); the ĥ part of
+/// the residual only enters the NIS.
+template <int N>
+Measurement<N, 2, 3> direction_measurement(const MatN<N>& pm, const Vec3& h,
+                                           const Vec3& y) noexcept {
+  const Vec3 h_unit = h.normalized();
+  // e1 ⊥ h from the body axis least aligned with h, e2 = ĥ × e1.
+  Vec3 a = Vec3::Zero();
+  int i_min = 0;
+  h_unit.cwiseAbs().minCoeff(&i_min);
+  a[i_min] = 1.0;
+  const Vec3 e1 = h_unit.cross(a).normalized();
+  const Vec3 e2 = h_unit.cross(e1);
+  Eigen::Matrix<double, 2, 3> hm;
+  hm.row(0) = e1.cross(h).transpose();
+  hm.row(1) = e2.cross(h).transpose();
+  Measurement<N, 2, 3> z = measurement<N, 2, 3>(pm, hm, Eigen::Vector2d(e1.dot(y), e2.dot(y)));
+  const double along = h_unit.dot(y);
+  z.null_sq = along * along;
+  return z;
+}
+
+/// Kalman correction, error injection and reset (Solà §6.2–§6.3), with the M rows of an
+/// isotropic-noise measurement processed one after the other (sequential processing is exact
+/// for uncorrelated noise and needs no matrix inverse). Per row i, with U = P Hᵀ kept current:
+///   s = h_i U_i + r,  w = U_i/√s,  δx += w (y_i − h_i δx)/√s,  P ← P − w wᵀ,  U_j −= w (h_j w)
+/// (the standard form P − K S Kᵀ; w wᵀ is exactly symmetric, so P stays symmetric; the gain is
+/// the optimum for this P, so the Joseph form would only differ by round-off, which the
+/// diagonal check absorbs). NIS = Σ (y_i − h_i δx)²/s (+ null_sq/r). Then
+///   q ← q ⊗ Exp(δθ), b ← b + δb (, r ← r + δr),
 ///   P ← G P Gᵀ, G = blkdiag(I − ½[δθ]×, I (, I)) (Solà eq. 287).
 /// Attitude-covariance inflation (flagged kFlagAttitudeInflated): when the filter is quiet
-/// (nearly at rest) and NIS = yᵀS⁻¹y exceeds `inflate_nis` (eskf only; +inf disables), P_θθ is inconsistent with the error
-/// the measurement shows (tens of degrees with P already collapsed, as after a start from
-/// q0 = identity, where the first linearised updates shrink P long before the error is gone).
-/// Left alone, the filter creeps towards the measurement with gain 1/n and, through the
-/// cross-covariance, teaches the bias tens of °/s that take a minute to unlearn. So P_θθ is raised
-/// by β I with β = (‖y‖² − tr S)/tr(H_θ H_θᵀ), the isotropic attitude variance that makes the
-/// innovation consistent, before the gain is computed: the attitude is then corrected at once,
-/// and the bias gain P_bθ H_θᵀ S⁻¹ stays small. `h_theta` is the θ block of H. The de-weighting
-/// filters do not use it: at rest a sudden horizontal acceleration (‖a‖ stays within a few % of
-/// g) looks exactly like an attitude error, and it must be de-weighted, not believed; they rely
-/// on the persistence test of the re-initialisation instead.
-/// Returns false, leaving the state untouched, if S is not invertible or the result not finite.
-inline constexpr double kNoInflation = std::numeric_limits<double>::infinity();
-
-template <int M>
-bool invert_spd(const Eigen::Matrix<double, M, M>& sm, Eigen::Matrix<double, M, M>& s_inv) {
-  if constexpr (M == 1) {
-    if (!(sm(0, 0) > 0.0)) return false;
-    s_inv(0, 0) = 1.0 / sm(0, 0);
-    return true;
-  } else {
-    // S = HPHᵀ + R is symmetric positive definite: its determinant is > 0 however small (Eigen's
-    // default "invertible" threshold of 1e-12 would refuse det ≈ σ⁶ of precise sensors).
-    bool invertible = false;
-    double det = 0.0;
-    sm.computeInverseAndDetWithCheck(s_inv, det, invertible, 0.0);
-    return invertible && det > 0.0 && s_inv.allFinite();
-  }
-}
-
-template <int N, int M>
+/// (nearly at rest) and the NIS exceeds `inflate_nis` (eskf only; +inf disables), P_θθ is
+/// inconsistent with the error the measurement shows (tens of degrees with P already
+/// collapsed, as after a start from q0 = identity, where the first linearised updates shrink P
+/// long before the error is gone). Left alone, the filter creeps towards the measurement with
+/// gain 1/n and, through the cross-covariance, teaches the bias tens of °/s that take a minute to
+/// unlearn. So the update is redone from the prior with P_θθ raised by β I,
+/// β = (‖y‖² − tr S)/tr(H_θ H_θᵀ), the isotropic attitude variance that makes the innovation
+/// consistent: the attitude is then corrected at once, and the bias gain stays small. The
+/// de-weighting filters do not use it: at rest a sudden horizontal acceleration (‖a‖ stays
+/// within a few % of g) looks exactly like an attitude error, and it must be de-weighted, not
+/// believed; they rely on the persistence test of the re-initialisation instead.
+/// Returns false, leaving the state untouched, if some s ≤ 0 or the correction is not finite.
+template <int N, int M, int C>
 bool kalman_correct(EskfStateT<N>& s, Diagnostics& diag, const EskfBaseParams& p,
-                    const MatN<N>& p_init, const Eigen::Matrix<double, M, 3>& h_theta,
-                    Eigen::Matrix<double, N, M> pht, Eigen::Matrix<double, M, M> sm,
-                    const Eigen::Matrix<double, M, 1>& y, double inflate_nis) noexcept {
-  Eigen::Matrix<double, M, M> s_inv;
-  if (!invert_spd<M>(sm, s_inv)) return false;
+                    const MatN<N>& p_init, Measurement<N, M, C> z, double r,
+                    double inflate_nis) noexcept {
   MatN<N>& pm = s.covariance;
-  if (y.dot(s_inv * y) > inflate_nis && quiet(s.memory, p)) {
-    const double beta = (y.squaredNorm() - sm.trace()) / h_theta.squaredNorm();
+  const MatN<N> prior = pm;
+  VecN<N> dx;
+  const auto run = [&]() -> double {
+    dx.setZero();
+    double nis = z.null_sq / r;
+    for (int i = 0; i < M; ++i) {
+      const double si = z.h.row(i).dot(z.u.col(i).template head<C>()) + r;
+      if (!(si > 0.0)) return -1.0;
+      const double inv_sqrt = 1.0 / std::sqrt(si);
+      const double innov = z.y[i] - z.h.row(i).dot(dx.template head<C>());
+      const VecN<N> w = z.u.col(i) * inv_sqrt;
+      dx += w * (innov * inv_sqrt);
+      nis += innov * innov / si;
+      pm.noalias() -= w * w.transpose();
+      for (int j = i + 1; j < M; ++j) {
+        z.u.col(j) -= w * z.h.row(j).dot(w.template head<C>());
+      }
+    }
+    return nis;
+  };
+  double nis = run();
+  if (nis > inflate_nis && quiet(s.memory, p)) {
+    const double h_theta_sq = z.h.template leftCols<3>().squaredNorm();
+    const double beta = (z.y.squaredNorm() + z.null_sq - z.hph_trace - M * r) / h_theta_sq;
     if (beta > 0.0) {
+      pm = prior;
       pm.template topLeftCorner<3, 3>().diagonal().array() += beta;
-      pht.template topRows<3>() += beta * h_theta.transpose();
-      sm += beta * h_theta * h_theta.transpose();
-      if (!invert_spd<M>(sm, s_inv)) return false;
+      z.u = pm.template leftCols<C>().lazyProduct(z.h.transpose());
+      nis = run();
       diag.raise(kFlagAttitudeInflated);
     }
   }
-  const Eigen::Matrix<double, N, M> k = pht * s_inv;
-  const VecN<N> dx = k * y;
-  if (!dx.allFinite()) return false;
-
-  pm.noalias() -= k * pht.transpose();
+  if (nis < 0.0 || !std::isfinite(dx.sum())) {
+    pm = prior;
+    return false;
+  }
 
   const Vec3 dtheta = dx.template head<3>();
   s.q_wb = (s.q_wb * eskf_models::exp_quat(dtheta)).normalized();
   s.gyro_bias += dx.template segment<3>(3);
   if constexpr (N == 9) s.lever_arm += dx.template tail<3>();
 
-  // G P Gᵀ touches only the θ rows and columns.
+  // G P Gᵀ touches only the θ rows and columns: P_θθ ← G P_θθ Gᵀ, P_θx ← G P_θx (mirrored).
   const Mat3 g = Mat3::Identity() - 0.5 * skew(dtheta);
-  const Eigen::Matrix<double, 3, N> top = g * pm.template topRows<3>();
-  pm.template topRows<3>() = top;
-  const Eigen::Matrix<double, N, 3> left = pm.template leftCols<3>() * g.transpose();
-  pm.template leftCols<3>() = left;
+  const Mat3 p_tt = g * pm.template topLeftCorner<3, 3>() * g.transpose();
+  pm.template topLeftCorner<3, 3>() = 0.5 * (p_tt + p_tt.transpose());
+  const Eigen::Matrix<double, 3, N - 3> p_tx = g * pm.template topRightCorner<3, N - 3>();
+  pm.template topRightCorner<3, N - 3>() = p_tx;
+  pm.template bottomLeftCorner<N - 3, 3>() = p_tx.transpose();
 
-  if (symmetrise_and_repair<N>(pm, p_init)) diag.raise(kFlagCovarianceRepaired);
+  if (repair_covariance<N>(pm, p_init)) diag.raise(kFlagCovarianceRepaired);
   return true;
 }
 
@@ -362,8 +418,8 @@ void reinitialise(EskfStateT<N>& s, Diagnostics& diag, const Quat& q_new,
 
 /// Angle between two unit vectors and the filter's variance of it for H_θ = [h]×.
 template <int N>
-void direction_mismatch(const EskfStateT<N>& s, const Vec3& h, const Vec3& measured,
-                        double& angle, double& angle_var) noexcept {
+void direction_mismatch(const EskfStateT<N>& s, const Vec3& h, const Vec3& measured, double& angle,
+                        double& angle_var) noexcept {
   angle = std::atan2(h.cross(measured).norm(), h.dot(measured));
   const Mat3 hx = skew(h);
   angle_var = (hx * s.covariance.template topLeftCorner<3, 3>() * hx.transpose()).trace();
@@ -401,8 +457,8 @@ bool check_reinit_mag(EskfStateT<N>& s, Diagnostics& diag, const EskfBaseParams&
     s.memory.mag_streak.active = false;
     return false;
   }
-  const double angle = std::abs(eskf_models::wrap_pi(
-      b0_heading - eskf_models::measured_heading(s.q_wb, s.memory.mag_dir)));
+  const double angle = std::abs(
+      eskf_models::wrap_pi(b0_heading - eskf_models::measured_heading(s.q_wb, s.memory.mag_dir)));
   const Eigen::Matrix<double, 1, 3> h = eskf_models::heading_jacobian(s.q_wb);
   const double angle_var = h * s.covariance.template topLeftCorner<3, 3>() * h.transpose();
   if (!streak_due(s.memory.mag_streak, s.memory, p, angle, angle_var)) return false;
@@ -419,8 +475,8 @@ bool check_reinit_mag(EskfStateT<N>& s, Diagnostics& diag, const EskfBaseParams&
 /// (heading undefined), both flagged kFlagMagRejected.
 template <int N>
 void heading_update(EskfStateT<N>& s, Diagnostics& diag, const EskfBaseParams& p,
-                    const MatN<N>& p_init, double b0_norm, double b0_heading,
-                    double b0_horizontal, double norm_gate, const Vec3& mag) noexcept {
+                    const MatN<N>& p_init, double b0_norm, double b0_heading, double b0_horizontal,
+                    double norm_gate, const Vec3& mag) noexcept {
   diag.last_flags = 0;
   if (!check_vector(mag, diag, diag.rejected_mag)) return;
   const double norm = mag.norm();
@@ -434,19 +490,18 @@ void heading_update(EskfStateT<N>& s, Diagnostics& diag, const EskfBaseParams& p
   record_mag(s.memory, mag);
 
   const Eigen::Matrix<double, 1, 3> h = eskf_models::heading_jacobian(s.q_wb);
-  const InnovationTerms<N, 1, 3> t = innovation_terms<N, 1, 3>(s.covariance, h);
   // The measured heading also moves with the tilt (exact Jacobian, measured_heading_jacobian);
   // H drops that part on purpose, so its effect is measurement noise instead: leak P_θθ leakᵀ.
   // While the tilt is still uncertain (start-up) the heading update is weak accordingly, and a
   // tilt that is corrected later does not leave a heading step behind for the z bias to learn.
   const Eigen::Matrix<double, 1, 3> leak = eskf_models::measured_heading_jacobian(s.q_wb, mag) - h;
   const double sigma_psi = p.mag_sigma / b0_horizontal;
-  Eigen::Matrix<double, 1, 1> sm = t.hph;
-  sm(0, 0) += sigma_psi * sigma_psi +
-              leak * s.covariance.template topLeftCorner<3, 3>() * leak.transpose();
+  const double r =
+      sigma_psi * sigma_psi + leak * s.covariance.template topLeftCorner<3, 3>() * leak.transpose();
   Eigen::Matrix<double, 1, 1> y;
   y(0) = eskf_models::wrap_pi(b0_heading - std::atan2(m_world.y(), m_world.x()));
-  if (kalman_correct<N, 1>(s, diag, p, p_init, h, t.pht, sm, y, kNoInflation)) {
+  if (kalman_correct<N, 1, 3>(s, diag, p, p_init, measurement<N, 1, 3>(s.covariance, h, y), r,
+                              kNoInflation)) {
     ++diag.mag_samples;
   } else {
     diag.raise(kFlagMagRejected);
@@ -457,13 +512,28 @@ void heading_update(EskfStateT<N>& s, Diagnostics& diag, const EskfBaseParams& p
 /// Accelerometer update with the un-normalised model h = −g Rᵀe3 (+ ω×(ω×r) + ω̇×r when N = 9)
 /// and the disturbance de-weighting (eskf-adaptive, eskf-lever; see eskf_adaptive.hpp).
 struct RobustAccConfig {
-  double gain = 1.0;           // c in σ² = σ_model² + (c·d)²
-  double tau_s = 0.2;          // low-pass time constant of the disturbance energy
-  double sigma_max = 3.0;      // cap on the inflated σ, m/s²
-  double omega_dot_tau = 0.0;  // > 0: lever model with the smoothed ω̇
+  double gain = 1.0;             // c in σ² = σ_model² + (c·d)²
+  double tau_s = 0.2;            // low-pass time constant of the disturbance energy
+  double sigma_max = 3.0;        // cap on the inflated σ, m/s²
+  double omega_dot_tau = 0.0;    // > 0: lever model with the smoothed ω̇
+  double omega_dot_sigma = 0.0;  // noise σ of the smoothed ω̇ per axis, rad/s²
 };
 
-/// `model_var` is the per-axis model variance σ_model² before inflation (m²/s⁴).
+/// The smoothed ω̇ for the lever model, gated to zero at noise level. A noisy ω̇ is a noisy
+/// regressor (errors in variables) whose noise is correlated with the attitude error (both come
+/// from the same gyro noise): used as is, ω̇ × r makes the lever arm look observable at rest and
+/// drags it by centimetres. So |ω̇| below 3√3 σ (3 σ per axis) counts as zero, above 6√3 σ as
+/// itself, with a smoothstep between (0.40 and 0.80 rad/s² at the default τ; a table ramp of
+/// 180 °/s² = π rad/s² passes unchanged).
+inline Vec3 gated_omega_dot(const EskfMemory& m, const RobustAccConfig& cfg) noexcept {
+  const Vec3 w = (m.rate_lp1 - m.rate_lp2) / cfg.omega_dot_tau;
+  const double lo = 3.0 * std::sqrt(3.0) * cfg.omega_dot_sigma;
+  const double x = (w.norm() - lo) / lo;  // 0 at 3√3 σ, 1 at 6√3 σ
+  if (!(x > 0.0)) return Vec3::Zero();
+  if (x >= 1.0) return w;
+  return w * (x * x * (3.0 - 2.0 * x));
+}
+
 template <int N>
 void robust_acc_update(EskfStateT<N>& s, Diagnostics& diag, const EskfBaseParams& p,
                        const Vec3& b0_unit, const MatN<N>& p_init, const RobustAccConfig& cfg,
@@ -476,40 +546,39 @@ void robust_acc_update(EskfStateT<N>& s, Diagnostics& diag, const EskfBaseParams
     return;
   }
 
-  constexpr int kC = N == 9 ? 9 : 3;  // error states the accelerometer sees
+  // eskf-lever: full 3×9 H (no rank deficiency); eskf-adaptive: H_θ = [h]×, two rows.
   Vec3 h;
-  Eigen::Matrix<double, 3, kC> hm;
-  if constexpr (N == 9) {
-    const Vec3 omega_dot = (s.memory.rate_lp1 - s.memory.rate_lp2) / cfg.omega_dot_tau;
-    h = eskf_models::lever_specific_force(s.q_wb, s.memory.omega, omega_dot, s.lever_arm,
-                                          kGravity);
-    const eskf_models::LeverJacobians j = eskf_models::lever_jacobians(
-        s.q_wb, s.memory.omega, omega_dot, s.lever_arm, kGravity);
-    hm << j.theta, j.bias, j.lever;
-  } else {
-    h = kGravity * eskf_models::gravity_direction(s.q_wb);
-    hm = skew(h);
-  }
+  const auto z = [&] {
+    if constexpr (N == 9) {
+      const Vec3 omega_dot = gated_omega_dot(s.memory, cfg);
+      h = eskf_models::lever_specific_force(s.q_wb, s.memory.omega, omega_dot, s.lever_arm,
+                                            kGravity);
+      const eskf_models::LeverJacobians j =
+          eskf_models::lever_jacobians(s.q_wb, s.memory.omega, omega_dot, s.lever_arm, kGravity);
+      Eigen::Matrix<double, 3, 9> hm;
+      hm << j.theta, j.bias, j.lever;
+      return measurement<9, 3, 9>(s.covariance, hm, Vec3(acc - h));
+    } else {
+      h = kGravity * eskf_models::gravity_direction(s.q_wb);
+      return direction_measurement<N>(s.covariance, h, Vec3(acc - h));
+    }
+  }();
   const Vec3 y = acc - h;
-  const InnovationTerms<N, 3, kC> t = innovation_terms<N, 3, kC>(s.covariance, hm);
 
   // Excess energies: what the residual and the norm mismatch carry beyond their expectation
   // under the model (sensor noise plus the filter's own uncertainty, tr(HPHᵀ + σ² I)). Noise
   // alone averages to zero in the low-pass; each sample is floored at −3σ² so that a large P
   // (start-up) cannot bank "negative disturbance".
   const double floor = -3.0 * model_var;
-  const double e_res = std::max(floor, y.squaredNorm() - t.hph.trace() - 3.0 * model_var);
+  const double e_res = std::max(floor, y.squaredNorm() - z.hph_trace - 3.0 * model_var);
   const double dn = acc.norm() - h.norm();
   const double e_norm = std::max(floor, dn * dn - model_var);
   const double d2 = disturbance_sq(s.memory, e_res, e_norm, cfg.tau_s);
-  const double var =
-      std::min(model_var + cfg.gain * cfg.gain * d2, std::max(model_var, cfg.sigma_max * cfg.sigma_max));
+  const double var = std::min(model_var + cfg.gain * cfg.gain * d2,
+                              std::max(model_var, cfg.sigma_max * cfg.sigma_max));
   if (var > 2.25 * model_var) diag.raise(kFlagAccDeweighted);
 
-  Mat3 sm = t.hph;
-  sm.diagonal().array() += var;
-  if (kalman_correct<N, 3>(s, diag, p, p_init, hm.template leftCols<3>(), t.pht, sm, y,
-                            kNoInflation)) {
+  if (kalman_correct(s, diag, p, p_init, z, var, kNoInflation)) {
     ++diag.acc_samples;
   } else {
     diag.raise(kFlagAccRejected);

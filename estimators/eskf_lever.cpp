@@ -47,6 +47,7 @@ EskfLever::EskfLever(const Params& params) : params_(params) {
   acc_cfg_.tau_s = params_.acc_deweight_tau;
   acc_cfg_.sigma_max = params_.acc_sigma_max;
   acc_cfg_.omega_dot_tau = params_.omega_dot_tau;
+  acc_cfg_.omega_dot_sigma = omega_dot_sigma_;
   p_init_ = eskf_detail::initial_covariance<9>(params_, params_.lever_sigma);
   reset(Quat::Identity(), Vec3::Zero());
 }
@@ -71,8 +72,8 @@ void EskfLever::update_acc(const Vec3& acc_mps2) noexcept {
   const double a = 2.0 * state_.memory.omega.norm() * r * gyro_sample_sigma_;
   const double b = r * omega_dot_sigma_;
   const double model_var = params_.acc_sigma * params_.acc_sigma + a * a + b * b;
-  eskf_detail::robust_acc_update<9>(state_, diag_, params_, b0_unit_, p_init_, acc_cfg_,
-                                    model_var, acc_mps2);
+  eskf_detail::robust_acc_update<9>(state_, diag_, params_, b0_unit_, p_init_, acc_cfg_, model_var,
+                                    acc_mps2);
 }
 
 void EskfLever::update_mag(const Vec3& mag_uT) noexcept {
@@ -89,7 +90,7 @@ std::optional<Mat3> EskfLever::gyro_bias_covariance() const noexcept {
 }
 
 Vec3 EskfLever::angular_acceleration() const noexcept {
-  return (state_.memory.rate_lp1 - state_.memory.rate_lp2) / params_.omega_dot_tau;
+  return eskf_detail::gated_omega_dot(state_.memory, acc_cfg_);
 }
 
 }  // namespace imurig::est

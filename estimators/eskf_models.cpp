@@ -47,9 +47,20 @@ RotationStep rotation_step(const Vec3& phi) {
   RotationStep s;
   s.dq = Quat(c.w, c.k * phi.x(), c.k * phi.y(), c.k * phi.z());
   s.rotation = s.dq.toRotationMatrix();
-  // Solà eq. 143: J_r(φ) = I − (1 − cos a)/a² [φ]× + (a − sin a)/a³ [φ]×², [φ]×² = φφᵀ − a² I.
-  s.right_jacobian = (1.0 - c.c2 * a2) * Mat3::Identity() - c.c1 * skew(phi) +
-                     c.c2 * (phi * phi.transpose());
+  // Solà eq. 143: J_r(φ) = I − (1 − cos a)/a² [φ]× + (a − sin a)/a³ [φ]×², [φ]×² = φφᵀ − a² I,
+  // written out (this runs at every gyro sample).
+  const double x = phi.x(), y = phi.y(), z = phi.z();
+  const double d = 1.0 - c.c2 * a2;
+  Mat3& j = s.right_jacobian;
+  j(0, 0) = d + c.c2 * x * x;
+  j(1, 1) = d + c.c2 * y * y;
+  j(2, 2) = d + c.c2 * z * z;
+  j(0, 1) = c.c2 * x * y + c.c1 * z;
+  j(1, 0) = c.c2 * x * y - c.c1 * z;
+  j(0, 2) = c.c2 * x * z - c.c1 * y;
+  j(2, 0) = c.c2 * x * z + c.c1 * y;
+  j(1, 2) = c.c2 * y * z + c.c1 * x;
+  j(2, 1) = c.c2 * y * z - c.c1 * x;
   return s;
 }
 
@@ -71,7 +82,9 @@ Vec3 gravity_direction(const Quat& q_wb) {
   return -q_wb.toRotationMatrix().row(2).transpose();
 }
 
-Mat3 gravity_direction_jacobian(const Quat& q_wb) { return skew(gravity_direction(q_wb)); }
+Mat3 gravity_direction_jacobian(const Quat& q_wb) {
+  return skew(gravity_direction(q_wb));
+}
 
 Vec3 field_direction(const Quat& q_wb, const Vec3& b0_unit_world) {
   return q_wb.toRotationMatrix().transpose() * b0_unit_world;
@@ -86,7 +99,9 @@ double measured_heading(const Quat& q_wb, const Vec3& mag_body) {
   return std::atan2(m.y(), m.x());
 }
 
-RowVec3 heading_jacobian(const Quat& q_wb) { return q_wb.toRotationMatrix().row(2); }
+RowVec3 heading_jacobian(const Quat& q_wb) {
+  return q_wb.toRotationMatrix().row(2);
+}
 
 RowVec3 measured_heading_jacobian(const Quat& q_wb, const Vec3& mag_body) {
   const Mat3 r = q_wb.toRotationMatrix();

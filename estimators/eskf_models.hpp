@@ -15,8 +15,9 @@ namespace imurig::est::eskf_models {
 using RowVec3 = Eigen::RowVector3d;
 
 /// The rotation of one gyro step, φ = ω dt, with everything the filters need from it computed
-/// from one sin/cos pair: the quaternion Exp(φ) (Solà eq. 101), its rotation matrix and the right
-/// Jacobian J_r(φ) (Solà eq. 143).
+/// from one set of coefficients (Taylor series below 0.1 rad, one sin/cos pair above): the
+/// quaternion Exp(φ) (Solà eq. 101), its rotation matrix and the right Jacobian J_r(φ) (Solà eq.
+/// 143).
 struct RotationStep {
   Quat dq = Quat::Identity();
   Mat3 rotation = Mat3::Identity();
@@ -32,8 +33,8 @@ Quat exp_quat(const Vec3& phi);
 ///   δθ' = Exp(ω dt)ᵀ δθ − J_r(ω dt) dt δb,   δb' = δb,
 /// with ω = ω_m − b. The paper's continuous error model δθ̇ = −[ω]× δθ − δb discretises to
 /// F_θθ = Exp(ω dt)ᵀ exactly (Solà eq. 268) and to F_θb = −J_r(ω dt) dt; the first-order −I dt of
-/// Solà eq. 269 differs by ½ |ω| dt² (2.4e−4 dt at 270 °/s), which the exact form removes at
-/// no extra cost (the sin/cos of the step are shared).
+/// Solà eq. 269 is off by ½ |ω dt| relative (2.4 % at 270 °/s and 100 Hz), which the exact form
+/// removes at no extra cost (the step's coefficients are shared).
 struct ErrorTransition {
   Mat3 theta_theta = Mat3::Identity();  // F_θθ = Exp(ω dt)ᵀ
   Mat3 theta_bias = Mat3::Zero();       // F_θb = −J_r(ω dt) dt
