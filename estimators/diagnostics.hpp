@@ -8,18 +8,18 @@ namespace imurig::est {
 
 enum Flag : std::uint32_t {
   kFlagNone = 0,
-  kFlagNonFinite = 1u << 0,          // NaN or ±inf in a sample: sample ignored
-  kFlagZeroVector = 1u << 1,         // accelerometer or magnetometer norm ~0: sample ignored
-  kFlagBadTimeStep = 1u << 2,        // dt ≤ 0 or non-finite: gyro step ignored
-  kFlagGyroSaturated = 1u << 3,      // an axis at or beyond the range: clipped, uncertainty raised
-  kFlagDegenerateVectors = 1u << 4,  // accelerometer ∥ magnetometer: no q-method attitude
-  kFlagNoAccelerometer = 1u << 5,    // magnetometer arrived before any accelerometer sample
-  kFlagAccDeweighted = 1u << 6,      // accelerometer trusted less (external acceleration seen)
-  kFlagAccRejected = 1u << 7,        // accelerometer innovation failed the gate
-  kFlagMagRejected = 1u << 8,        // magnetometer innovation failed the gate
-  kFlagCovarianceRepaired = 1u << 9, // covariance lost symmetry/positivity and was repaired
-  kFlagReinitialised = 1u << 10,     // attitude re-initialised after persistent inconsistency
-  kFlagAttitudeInflated = 1u << 11,  // innovation inconsistent at rest: attitude covariance raised
+  kFlagNonFinite = 1u << 0,           // NaN or ±inf in a sample: sample ignored
+  kFlagZeroVector = 1u << 1,          // accelerometer or magnetometer norm ~0: sample ignored
+  kFlagBadTimeStep = 1u << 2,         // dt ≤ 0 or non-finite: gyro step ignored
+  kFlagGyroSaturated = 1u << 3,       // an axis at or beyond the range: clipped, uncertainty raised
+  kFlagDegenerateVectors = 1u << 4,   // accelerometer ∥ magnetometer: no q-method attitude
+  kFlagNoAccelerometer = 1u << 5,     // magnetometer arrived before any accelerometer sample
+  kFlagAccDeweighted = 1u << 6,       // accelerometer trusted less (external acceleration seen)
+  kFlagAccRejected = 1u << 7,         // accelerometer innovation failed the gate
+  kFlagMagRejected = 1u << 8,         // magnetometer innovation failed the gate
+  kFlagCovarianceRepaired = 1u << 9,  // covariance lost symmetry/positivity and was repaired
+  kFlagReinitialised = 1u << 10,      // attitude re-initialised after persistent inconsistency
+  kFlagAttitudeInflated = 1u << 11,   // innovation inconsistent at rest: attitude covariance raised
 };
 
 struct Diagnostics {

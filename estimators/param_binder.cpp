@@ -42,9 +42,9 @@ void ParamBinder::set(std::string_view key, std::string_view value) {
                                     "' takes three comma-separated numbers x,y,z, got '" +
                                     std::string(value) + "'");
       }
-      v[i] = parse_double(key, value.substr(start, comma == std::string_view::npos
-                                                       ? std::string_view::npos
-                                                       : comma - start));
+      v[i] = parse_double(
+          key, value.substr(start, comma == std::string_view::npos ? std::string_view::npos
+                                                                   : comma - start));
       start = comma + 1;
     }
     *e.vector = v;

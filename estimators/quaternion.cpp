@@ -41,7 +41,9 @@ Vec3 quat_log(const Quat& q_in) {
   return (angle / v_norm) * v;
 }
 
-Mat3 rot_exp(const Vec3& rotation_vector) { return quat_exp(rotation_vector).toRotationMatrix(); }
+Mat3 rot_exp(const Vec3& rotation_vector) {
+  return quat_exp(rotation_vector).toRotationMatrix();
+}
 
 Mat3 right_jacobian(const Vec3& rotation_vector) {
   const double angle = rotation_vector.norm();

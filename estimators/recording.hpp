@@ -22,7 +22,11 @@ struct ImuRecording {
   bool has_magnetometer() const { return !mag.empty(); }
 };
 
-inline double ns_to_s(std::int64_t t_ns) { return static_cast<double>(t_ns) * 1e-9; }
-inline std::int64_t s_to_ns(double t_s) { return static_cast<std::int64_t>(t_s * 1e9 + (t_s >= 0 ? 0.5 : -0.5)); }
+inline double ns_to_s(std::int64_t t_ns) {
+  return static_cast<double>(t_ns) * 1e-9;
+}
+inline std::int64_t s_to_ns(double t_s) {
+  return static_cast<std::int64_t>(t_s * 1e9 + (t_s >= 0 ? 0.5 : -0.5));
+}
 
 }  // namespace imurig

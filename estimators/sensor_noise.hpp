@@ -13,7 +13,7 @@ struct NoiseDensities {
   Vec3 gyro_bias_walk = Vec3::Zero();  // rate random walk K, rad/s²/√Hz
   Vec3 acc_white = Vec3::Zero();       // velocity random walk N, m/s²/√Hz (= m/s/√s)
   Vec3 acc_bias_walk = Vec3::Zero();   // m/s³/√Hz (zero in the paper)
-  double mag_white_uT = 0.0;           // per-sample white σ, µT (not in the paper: our assumption)
+  double mag_white_uT = 0.0;  // per-sample white σ, µT (not in the paper: our assumption)
 };
 
 /// Register resolution of the BNO055 at the paper's settings (datasheet; Table 1 misprints 1/64).

@@ -16,6 +16,8 @@ inline constexpr double kDegToRad = kPi / 180.0;
 inline constexpr double kRadToDeg = 180.0 / kPi;
 inline constexpr double kGravity = 9.81;  // m/s^2, the paper's g; g_W = [0, 0, +kGravity] in NED
 
-inline Vec3 gravity_world() { return {0.0, 0.0, kGravity}; }
+inline Vec3 gravity_world() {
+  return {0.0, 0.0, kGravity};
+}
 
 }  // namespace imurig

@@ -43,10 +43,14 @@ enum class GyrRange : std::uint8_t { k2000 = 0, k1000 = 1, k500 = 2, k250 = 3, k
 /// Full-scale range of the accelerometer setting in g.
 constexpr double acc_range_g(AccRange r) {
   switch (r) {
-    case AccRange::k2g: return 2.0;
-    case AccRange::k4g: return 4.0;
-    case AccRange::k8g: return 8.0;
-    case AccRange::k16g: return 16.0;
+    case AccRange::k2g:
+      return 2.0;
+    case AccRange::k4g:
+      return 4.0;
+    case AccRange::k8g:
+      return 8.0;
+    case AccRange::k16g:
+      return 16.0;
   }
   return 0.0;
 }
@@ -54,11 +58,16 @@ constexpr double acc_range_g(AccRange r) {
 /// Full-scale range of the gyro setting in °/s.
 constexpr double gyr_range_dps(GyrRange r) {
   switch (r) {
-    case GyrRange::k2000: return 2000.0;
-    case GyrRange::k1000: return 1000.0;
-    case GyrRange::k500: return 500.0;
-    case GyrRange::k250: return 250.0;
-    case GyrRange::k125: return 125.0;
+    case GyrRange::k2000:
+      return 2000.0;
+    case GyrRange::k1000:
+      return 1000.0;
+    case GyrRange::k500:
+      return 500.0;
+    case GyrRange::k250:
+      return 250.0;
+    case GyrRange::k125:
+      return 125.0;
   }
   return 0.0;
 }

@@ -1,5 +1,6 @@
 // The project's own normal generator: std::normal_distribution differs between standard
-// libraries, so seeded simulations use this one to be bit-exact everywhere (conventions §Randomness).
+// libraries, so seeded simulations use this one to be bit-exact everywhere (conventions
+// §Randomness).
 #pragma once
 
 #include <cstdint>
