@@ -6,5 +6,5 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 cmake --preset release >/dev/null
-cmake --build --preset release -j "${IMURIG_JOBS:-$(nproc)}"
+cmake --build --preset release --target rig -j "${IMURIG_JOBS:-$(nproc)}"
 exec ./build/release/rig/rig simulate "$@"
