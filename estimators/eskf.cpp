@@ -21,8 +21,7 @@ void bind_params(EskfParams& p, ParamBinder& binder) {
               "(inf: off)");
 }
 
-Eskf::Eskf(const Params& params) : params_(params) {
-  params_.validate();
+Eskf::Eskf(const Params& params) : EskfFilter(params) {
   b0_unit_ = params_.b0.normalized();
   b0_heading_ = std::atan2(params_.b0.y(), params_.b0.x());
   acc_var_ = (params_.acc_sigma / kGravity) * (params_.acc_sigma / kGravity);
@@ -30,15 +29,6 @@ Eskf::Eskf(const Params& params) : params_(params) {
   mag_var_ = (params_.mag_sigma / b0_norm) * (params_.mag_sigma / b0_norm);
   p_init_ = eskf_detail::initial_covariance<6>(params_, 0.0);
   reset(Quat::Identity(), Vec3::Zero());
-}
-
-void Eskf::reset(const Quat& q_wb, const Vec3& gyro_bias_rad_s) noexcept {
-  state_ = State{};
-  state_.q_wb = q_wb.normalized();
-  state_.gyro_bias = gyro_bias_rad_s;
-  state_.memory.bias_prior = gyro_bias_rad_s;
-  state_.covariance = p_init_;
-  diag_ = Diagnostics{};
 }
 
 void Eskf::update_gyr(const Vec3& gyr_rad_s, double dt_s) noexcept {
@@ -103,14 +93,6 @@ void Eskf::update_acquisition(const Vec3& acc_residual) noexcept {
 
 double Eskf::inflation_threshold() const noexcept {
   return state_.memory.acquired ? std::numeric_limits<double>::infinity() : params_.inflate_nis;
-}
-
-std::optional<Mat3> Eskf::attitude_covariance() const noexcept {
-  return Mat3(state_.covariance.topLeftCorner<3, 3>());
-}
-
-std::optional<Mat3> Eskf::gyro_bias_covariance() const noexcept {
-  return Mat3(state_.covariance.block<3, 3>(3, 3));
 }
 
 }  // namespace imurig::est

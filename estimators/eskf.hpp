@@ -29,6 +29,7 @@
 #include <string_view>
 
 #include "estimators/eskf_common.hpp"
+#include "estimators/eskf_filter.hpp"
 #include "estimators/estimator.hpp"
 
 namespace imurig::est {
@@ -46,12 +47,8 @@ struct EskfParams : EskfBaseParams {
 /// Binds every EskfParams field (the keys of bind_base_params plus inflate_nis).
 void bind_params(EskfParams& p, ParamBinder& binder);
 
-class Eskf final : public AttitudeEstimator {
+class Eskf final : public EskfFilter<6, EskfParams> {
  public:
-  using Params = EskfParams;
-  using State = EskfStateT<6>;
-  using Covariance = Eigen::Matrix<double, 6, 6>;
-
   /// Validates the parameters (throws std::invalid_argument) and starts at identity, zero bias.
   explicit Eskf(const Params& params = Params{});
 
@@ -59,18 +56,8 @@ class Eskf final : public AttitudeEstimator {
   void update_gyr(const Vec3& gyr_rad_s, double dt_s) noexcept override;
   void update_acc(const Vec3& acc_mps2) noexcept override;
   void update_mag(const Vec3& mag_uT) noexcept override;
-  Quat attitude() const noexcept override { return state_.q_wb; }
-  Vec3 gyro_bias() const noexcept override { return state_.gyro_bias; }
-  void reset(const Quat& q_wb, const Vec3& gyro_bias_rad_s) noexcept override;
-  const Diagnostics& diagnostics() const noexcept override { return diag_; }
-  std::optional<Mat3> attitude_covariance() const noexcept override;
-  std::optional<Mat3> gyro_bias_covariance() const noexcept override;
 
-  const Params& params() const noexcept { return params_; }
-  State state() const noexcept { return state_; }
-  void set_state(const State& s) noexcept { state_ = s; }
   /// Full 6×6 covariance of [δθ, δb].
-  const Covariance& covariance() const noexcept { return state_.covariance; }
 
  private:
   // Seconds the gravity residual must stay within 3σ before acquisition ends (see EskfMemory).
@@ -78,14 +65,10 @@ class Eskf final : public AttitudeEstimator {
   void update_acquisition(const Vec3& acc_residual) noexcept;
   double inflation_threshold() const noexcept;
 
-  Params params_;
   Vec3 b0_unit_;
   double b0_heading_;  // rad, atan2(B0_y, B0_x), for the re-initialisation monitor
   double acc_var_;     // (σ_a/g)²
   double mag_var_;     // (σ_m/‖B0‖)²
-  Covariance p_init_;
-  State state_;
-  Diagnostics diag_;
 };
 
 }  // namespace imurig::est

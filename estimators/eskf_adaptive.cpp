@@ -41,8 +41,7 @@ void bind_params(EskfAdaptiveParams& p, ParamBinder& b) {
          "magnetometer rejected when | |m| - |B0| | exceeds this fraction of |B0|");
 }
 
-EskfAdaptive::EskfAdaptive(const Params& params) : params_(params) {
-  params_.validate();
+EskfAdaptive::EskfAdaptive(const Params& params) : EskfFilter(params) {
   b0_unit_ = params_.b0.normalized();
   b0_norm_ = params_.b0.norm();
   b0_heading_ = std::atan2(params_.b0.y(), params_.b0.x());
@@ -53,15 +52,6 @@ EskfAdaptive::EskfAdaptive(const Params& params) : params_(params) {
   acc_cfg_.omega_dot_tau = 0.0;
   p_init_ = eskf_detail::initial_covariance<6>(params_, 0.0);
   reset(Quat::Identity(), Vec3::Zero());
-}
-
-void EskfAdaptive::reset(const Quat& q_wb, const Vec3& gyro_bias_rad_s) noexcept {
-  state_ = State{};
-  state_.q_wb = q_wb.normalized();
-  state_.gyro_bias = gyro_bias_rad_s;
-  state_.memory.bias_prior = gyro_bias_rad_s;
-  state_.covariance = p_init_;
-  diag_ = Diagnostics{};
 }
 
 void EskfAdaptive::update_gyr(const Vec3& gyr_rad_s, double dt_s) noexcept {
@@ -80,14 +70,6 @@ void EskfAdaptive::update_mag(const Vec3& mag_uT) noexcept {
 
 double EskfAdaptive::acc_disturbance() const noexcept {
   return std::sqrt(std::max(0.0, std::max(state_.memory.excess_res, state_.memory.excess_norm)));
-}
-
-std::optional<Mat3> EskfAdaptive::attitude_covariance() const noexcept {
-  return Mat3(state_.covariance.topLeftCorner<3, 3>());
-}
-
-std::optional<Mat3> EskfAdaptive::gyro_bias_covariance() const noexcept {
-  return Mat3(state_.covariance.block<3, 3>(3, 3));
 }
 
 }  // namespace imurig::est

@@ -39,6 +39,7 @@
 #include <string_view>
 
 #include "estimators/eskf_common.hpp"
+#include "estimators/eskf_filter.hpp"
 #include "estimators/estimator.hpp"
 
 namespace imurig::est {
@@ -61,42 +62,24 @@ struct EskfAdaptiveParams : EskfBaseParams {
 /// mag_norm_gate.
 void bind_params(EskfAdaptiveParams& p, ParamBinder& binder);
 
-class EskfAdaptive final : public AttitudeEstimator {
+class EskfAdaptive final : public EskfFilter<6, EskfAdaptiveParams> {
  public:
-  using Params = EskfAdaptiveParams;
-  using State = EskfStateT<6>;
-  using Covariance = Eigen::Matrix<double, 6, 6>;
-
   explicit EskfAdaptive(const Params& params = Params{});
 
   std::string_view name() const noexcept override { return "eskf-adaptive"; }
   void update_gyr(const Vec3& gyr_rad_s, double dt_s) noexcept override;
   void update_acc(const Vec3& acc_mps2) noexcept override;
   void update_mag(const Vec3& mag_uT) noexcept override;
-  Quat attitude() const noexcept override { return state_.q_wb; }
-  Vec3 gyro_bias() const noexcept override { return state_.gyro_bias; }
-  void reset(const Quat& q_wb, const Vec3& gyro_bias_rad_s) noexcept override;
-  const Diagnostics& diagnostics() const noexcept override { return diag_; }
-  std::optional<Mat3> attitude_covariance() const noexcept override;
-  std::optional<Mat3> gyro_bias_covariance() const noexcept override;
 
-  const Params& params() const noexcept { return params_; }
-  State state() const noexcept { return state_; }
-  void set_state(const State& s) noexcept { state_ = s; }
-  const Covariance& covariance() const noexcept { return state_.covariance; }
   /// Current (low-passed) accelerometer disturbance d, m/s².
   double acc_disturbance() const noexcept;
 
  private:
-  Params params_;
   Vec3 b0_unit_;
   double b0_norm_;
   double b0_heading_;     // rad, atan2(B0_y, B0_x)
   double b0_horizontal_;  // ‖B0_h‖, µT
   eskf_detail::RobustAccConfig acc_cfg_;
-  Covariance p_init_;
-  State state_;
-  Diagnostics diag_;
 };
 
 }  // namespace imurig::est

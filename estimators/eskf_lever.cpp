@@ -33,8 +33,7 @@ void bind_params(EskfLeverParams& p, ParamBinder& b) {
          "time constant of each of the two low-passes smoothing the angular acceleration, s");
 }
 
-EskfLever::EskfLever(const Params& params) : params_(params) {
-  params_.validate();
+EskfLever::EskfLever(const Params& params) : EskfFilter(params) {
   b0_unit_ = params_.b0.normalized();
   b0_norm_ = params_.b0.norm();
   b0_heading_ = std::atan2(params_.b0.y(), params_.b0.x());
@@ -53,13 +52,8 @@ EskfLever::EskfLever(const Params& params) : params_(params) {
 }
 
 void EskfLever::reset(const Quat& q_wb, const Vec3& gyro_bias_rad_s) noexcept {
-  state_ = State{};
-  state_.q_wb = q_wb.normalized();
-  state_.gyro_bias = gyro_bias_rad_s;
-  state_.memory.bias_prior = gyro_bias_rad_s;
+  EskfFilter::reset(q_wb, gyro_bias_rad_s);
   state_.lever_arm = params_.lever0;
-  state_.covariance = p_init_;
-  diag_ = Diagnostics{};
 }
 
 void EskfLever::update_gyr(const Vec3& gyr_rad_s, double dt_s) noexcept {
@@ -79,14 +73,6 @@ void EskfLever::update_acc(const Vec3& acc_mps2) noexcept {
 void EskfLever::update_mag(const Vec3& mag_uT) noexcept {
   eskf_detail::heading_update<9>(state_, diag_, params_, p_init_, b0_norm_, b0_heading_,
                                  b0_horizontal_, params_.mag_norm_gate, mag_uT);
-}
-
-std::optional<Mat3> EskfLever::attitude_covariance() const noexcept {
-  return Mat3(state_.covariance.topLeftCorner<3, 3>());
-}
-
-std::optional<Mat3> EskfLever::gyro_bias_covariance() const noexcept {
-  return Mat3(state_.covariance.block<3, 3>(3, 3));
 }
 
 Vec3 EskfLever::angular_acceleration() const noexcept {

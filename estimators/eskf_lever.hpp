@@ -32,6 +32,7 @@
 
 #include "estimators/eskf_adaptive.hpp"
 #include "estimators/eskf_common.hpp"
+#include "estimators/eskf_filter.hpp"
 #include "estimators/estimator.hpp"
 
 namespace imurig::est {
@@ -52,31 +53,17 @@ struct EskfLeverParams : EskfAdaptiveParams {
 /// Binds the eskf-adaptive keys plus lever0, lever_sigma, lever_walk, omega_dot_tau.
 void bind_params(EskfLeverParams& p, ParamBinder& binder);
 
-class EskfLever final : public AttitudeEstimator {
+class EskfLever final : public EskfFilter<9, EskfLeverParams> {
  public:
-  using Params = EskfLeverParams;
-  using State = EskfStateT<9>;
-  using Covariance = Eigen::Matrix<double, 9, 9>;
-
   explicit EskfLever(const Params& params = Params{});
 
   std::string_view name() const noexcept override { return "eskf-lever"; }
   void update_gyr(const Vec3& gyr_rad_s, double dt_s) noexcept override;
   void update_acc(const Vec3& acc_mps2) noexcept override;
   void update_mag(const Vec3& mag_uT) noexcept override;
-  Quat attitude() const noexcept override { return state_.q_wb; }
-  Vec3 gyro_bias() const noexcept override { return state_.gyro_bias; }
   /// Restarts at q_wb and the bias; the lever arm goes back to its prior lever0.
   void reset(const Quat& q_wb, const Vec3& gyro_bias_rad_s) noexcept override;
-  const Diagnostics& diagnostics() const noexcept override { return diag_; }
-  std::optional<Mat3> attitude_covariance() const noexcept override;
-  std::optional<Mat3> gyro_bias_covariance() const noexcept override;
 
-  const Params& params() const noexcept { return params_; }
-  State state() const noexcept { return state_; }
-  void set_state(const State& s) noexcept { state_ = s; }
-  /// Full 9×9 covariance of [δθ, δb, δr].
-  const Covariance& covariance() const noexcept { return state_.covariance; }
   /// Lever-arm estimate, body frame, m, and its 3×3 covariance (m²).
   Vec3 lever_arm() const noexcept { return state_.lever_arm; }
   Mat3 lever_arm_covariance() const noexcept { return state_.covariance.bottomRightCorner<3, 3>(); }
@@ -84,7 +71,6 @@ class EskfLever final : public AttitudeEstimator {
   Vec3 angular_acceleration() const noexcept;
 
  private:
-  Params params_;
   Vec3 b0_unit_;
   double b0_norm_;
   double b0_heading_;
@@ -92,9 +78,6 @@ class EskfLever final : public AttitudeEstimator {
   double gyro_sample_sigma_;  // per-sample gyro σ at 100 Hz, rad/s (largest axis)
   double omega_dot_sigma_;    // σ of the smoothed ω̇, rad/s²
   eskf_detail::RobustAccConfig acc_cfg_;
-  Covariance p_init_;
-  State state_;
-  Diagnostics diag_;
 };
 
 }  // namespace imurig::est
