@@ -10,6 +10,7 @@
 #include "rig/sim/bno055_model.hpp"
 #include "rig/sim/sim_profiles.hpp"
 #include "rig/sim/simulated_run.hpp"
+#include "tests/rig/sim_test_support.hpp"
 
 namespace imurig::sim {
 namespace {
@@ -34,15 +35,7 @@ Vec3 white_std_from_differences(const std::vector<TriadSample>& s) {
   return sample_std(d) / std::sqrt(2.0);
 }
 
-SimConfig noise_free(SimConfig c) {
-  for (TriadErrorConfig* t : {&c.imu.gyro, &c.imu.acc}) {
-    t->white_density.setZero();
-    t->bias_walk_density.setZero();
-    t->bias_instability_sigma.setZero();
-  }
-  c.imu.mag.white_sigma_uT = 0.0;
-  return c;
-}
+using test::noise_free;
 
 TEST(SimBno055, StaticRecordReproducesConfiguredWhiteSigma) {
   const SimConfig cfg = make_sim_config(SimProfile::kPaper);

@@ -13,21 +13,14 @@
 #include "estimators/sensor_noise.hpp"
 #include "rig/sim/sim_profiles.hpp"
 #include "rig/sim/simulated_run.hpp"
+#include "tests/rig/sim_test_support.hpp"
 
 namespace imurig::sim {
 namespace {
 
 constexpr double kAccel = 180.0 * kDegToRad;
 
-SimConfig noise_free(SimConfig c) {
-  for (TriadErrorConfig* t : {&c.imu.gyro, &c.imu.acc}) {
-    t->white_density.setZero();
-    t->bias_walk_density.setZero();
-    t->bias_instability_sigma.setZero();
-  }
-  c.imu.mag.white_sigma_uT = 0.0;
-  return c;
-}
+using test::noise_free;
 
 TEST(SimRun, TruthMatchesWorldAndSamples) {
   SimConfig cfg = make_sim_config(SimProfile::kPaper);
