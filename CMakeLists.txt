@@ -19,6 +19,14 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(fmt REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(SQLite3 REQUIRED)
+find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(libserialport REQUIRED IMPORTED_TARGET libserialport)
+# Boost.Asio is header-only; Debian 12 ships 1.74.
+find_package(Boost 1.74 REQUIRED)
 
 # Every target includes from the repository root: #include "estimators/quaternion.hpp".
 add_subdirectory(firmware-protocol)

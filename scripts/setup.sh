@@ -10,6 +10,10 @@ packages=(
   # libraries
   libeigen3-dev libcli11-dev nlohmann-json3-dev libfmt-dev
   libserialport-dev libsqlite3-dev libboost-dev
+  libtomlplusplus-dev libyaml-cpp-dev
+  # plots (rig allan, calibrate, report), the plain sqlite3 shell for the documented views,
+  # and the headless browser that checks the HTML report
+  gnuplot-nox sqlite3 chromium
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
   # Cortex-M3 compile check of firmware-protocol/ (compile only; no newlib link)

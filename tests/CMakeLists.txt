@@ -2,7 +2,7 @@ include(GoogleTest)
 
 # One test executable per folder of tests/, mirroring the tree.
 function(imurig_test_suite name dir)
-  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cpp)
+  file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cpp)
   if(NOT sources)
     return()
   endif()
@@ -18,4 +18,4 @@ endfunction()
 
 imurig_test_suite(test_estimators estimators imurig_estimators imurig_rig)
 imurig_test_suite(test_rig rig imurig_rig)
-imurig_test_suite(test_firmware_protocol firmware-protocol imurig_firmware_protocol)
+imurig_test_suite(test_firmware_protocol firmware-protocol imurig_firmware_protocol imurig_rig)

@@ -164,4 +164,8 @@ void add_estimate_command(CLI::App& app) {
   cmd->callback([options] { run_estimate(*options); });
 }
 
+namespace {
+const CommandRegistration kRegistration{20, add_estimate_command};
+}  // namespace
+
 }  // namespace imurig::cli

@@ -147,4 +147,8 @@ void add_simulate_command(CLI::App& app) {
   cmd->callback([options] { run_simulate(*options); });
 }
 
+namespace {
+const CommandRegistration kRegistration{10, add_simulate_command};
+}  // namespace
+
 }  // namespace imurig::cli

@@ -1,12 +1,21 @@
 // Sub-commands of `rig`. Each registers its options on the app and runs from its callback;
 // errors are exceptions whose message names the option, file or line at fault.
+//
+// A command file registers itself with a static CommandRegistration, so adding a command is adding
+// one rig/cli/cmd_<name>.cpp; `order` fixes where it appears in `rig --help`.
 #pragma once
 
 #include <CLI/CLI.hpp>
 
 namespace imurig::cli {
 
-void add_simulate_command(CLI::App& app);
-void add_estimate_command(CLI::App& app);
+using AddCommand = void (*)(CLI::App& app);
+
+struct CommandRegistration {
+  CommandRegistration(int order, AddCommand add);
+};
+
+// Adds every registered command to the app, in registration order.
+void add_registered_commands(CLI::App& app);
 
 }  // namespace imurig::cli

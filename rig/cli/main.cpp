@@ -9,8 +9,7 @@
 int main(int argc, char** argv) {
   CLI::App app{"rig: IMU turntable test rig controller (HZDR sensor-particle qualification)"};
   app.require_subcommand(1);
-  imurig::cli::add_simulate_command(app);
-  imurig::cli::add_estimate_command(app);
+  imurig::cli::add_registered_commands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
