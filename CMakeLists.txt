@@ -31,6 +31,8 @@ find_package(Boost 1.74 REQUIRED)
 # Every target includes from the repository root: #include "estimators/quaternion.hpp".
 add_subdirectory(firmware-protocol)
 add_subdirectory(estimators)
+add_subdirectory(sequences)
+add_subdirectory(db)
 add_subdirectory(rig)
 
 if(IMURIG_BUILD_TESTS)

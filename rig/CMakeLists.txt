@@ -5,6 +5,7 @@ list(FILTER IMURIG_RIG_SOURCES EXCLUDE REGEX "/rig/cli/")
 add_library(imurig_rig STATIC ${IMURIG_RIG_SOURCES})
 target_include_directories(imurig_rig PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(imurig_rig PUBLIC imurig_estimators imurig_firmware_protocol
+  imurig_sequences imurig_db
   nlohmann_json::nlohmann_json fmt::fmt yaml-cpp Boost::boost Threads::Threads
   PkgConfig::libserialport PRIVATE imurig_warnings)
 # Asio: no deprecated interfaces; std::error_code-compatible errors.

@@ -18,4 +18,6 @@ endfunction()
 
 imurig_test_suite(test_estimators estimators imurig_estimators imurig_rig)
 imurig_test_suite(test_rig rig imurig_rig)
+imurig_test_suite(test_sequences sequences imurig_sequences imurig_rig)
+imurig_test_suite(test_db db imurig_db imurig_rig)
 imurig_test_suite(test_firmware_protocol firmware-protocol imurig_firmware_protocol imurig_rig)

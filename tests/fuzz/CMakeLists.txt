@@ -10,7 +10,7 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "IMURIG_BUILD_FUZZ needs clang (libFuzzer); use the `fuzz` preset")
 endif()
 
-foreach(lib imurig_estimators imurig_rig imurig_firmware_protocol)
+foreach(lib imurig_estimators imurig_rig imurig_firmware_protocol imurig_sequences imurig_db)
   target_compile_options(${lib} PRIVATE -fsanitize=fuzzer-no-link)
 endforeach()
 

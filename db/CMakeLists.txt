@@ -1,0 +1,11 @@
+# imurig_db: the SQLite schema (versioned migrations) and the store the engine writes to.
+file(GLOB_RECURSE IMURIG_DB_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+if(NOT IMURIG_DB_SOURCES)
+  # Nothing built yet: an empty interface library keeps dependents linking.
+  add_library(imurig_db INTERFACE)
+  return()
+endif()
+add_library(imurig_db STATIC ${IMURIG_DB_SOURCES})
+target_include_directories(imurig_db PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(imurig_db PUBLIC imurig_estimators SQLite::SQLite3 fmt::fmt
+  nlohmann_json::nlohmann_json PRIVATE imurig_warnings)
