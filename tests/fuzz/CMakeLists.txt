@@ -11,7 +11,10 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
 endif()
 
 foreach(lib imurig_estimators imurig_rig imurig_firmware_protocol imurig_sequences imurig_db)
-  target_compile_options(${lib} PRIVATE -fsanitize=fuzzer-no-link)
+  get_target_property(lib_type ${lib} TYPE)
+  if(NOT lib_type STREQUAL "INTERFACE_LIBRARY")  # an empty library has nothing to instrument
+    target_compile_options(${lib} PRIVATE -fsanitize=fuzzer-no-link)
+  endif()
 endforeach()
 
 file(GLOB IMURIG_FUZZ_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_*.cpp)
