@@ -1,7 +1,11 @@
 #include "estimators/circle_fit.hpp"
 
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace imurig::est {
 namespace {
@@ -95,7 +99,72 @@ double taubin_root(const Moments& m) {
   return x;  // Newton from a monotone start converges in a handful of steps; 30 is a backstop
 }
 
+// Geometric residuals d_i = ‖q_i − c‖ − R of the scaled points q_i at the scaled circle (c, R):
+// JᵀJ, Jᵀd and Σ d². Row i of J is [−u_iᵀ, −1], u_i the unit vector from c to q_i.
+struct GeometricNormal {
+  Eigen::Matrix3d jtj = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d jtd = Eigen::Vector3d::Zero();
+  double cost = 0.0;
+};
+
+GeometricNormal geometric_normal(std::span<const Eigen::Vector2d> points, const Frame& frame,
+                                 const Eigen::Vector3d& theta) {
+  GeometricNormal n;
+  const Eigen::Vector2d c = theta.head<2>();
+  for (const Eigen::Vector2d& p : points) {
+    const Eigen::Vector2d q = (p - frame.mean) / frame.scale - c;
+    const double r = q.norm();
+    // A point exactly at the centre has no radial direction; any unit vector is a subgradient
+    // and its row contributes only through the −1 of the radius.
+    const Eigen::Vector2d u = r > 0.0 ? Eigen::Vector2d(q / r) : Eigen::Vector2d::Zero();
+    const Eigen::Vector3d row(-u.x(), -u.y(), -1.0);
+    const double d = r - theta.z();
+    n.jtj.noalias() += row * row.transpose();
+    n.jtd += row * d;
+    n.cost += d * d;
+  }
+  return n;
+}
+
+double condition_of(const Eigen::Matrix3d& jtj) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(jtj, Eigen::EigenvaluesOnly);
+  const double lo = eig.eigenvalues()(0);
+  const double hi = eig.eigenvalues()(2);
+  if (!(lo > 0.0)) return std::numeric_limits<double>::infinity();
+  return hi / lo;
+}
+
+// Covariance and condition number of a circle that is kOk, from the normal matrix at it.
+void add_statistics(std::span<const Eigen::Vector2d> points, const Frame& frame, CircleFit& fit) {
+  const Eigen::Vector3d theta((fit.centre.x() - frame.mean.x()) / frame.scale,
+                              (fit.centre.y() - frame.mean.y()) / frame.scale,
+                              fit.radius / frame.scale);
+  const GeometricNormal n = geometric_normal(points, frame, theta);
+  fit.condition_number = condition_of(n.jtj);
+  fit.covariance.setZero();
+  if (points.size() > 3 && std::isfinite(fit.condition_number)) {
+    // J is dimensionless, so σ̂² in µT² times (JᵀJ)⁻¹ is the covariance in µT².
+    const double sigma2 =
+        n.cost * frame.scale * frame.scale / static_cast<double>(points.size() - 3);
+    fit.covariance = sigma2 * n.jtj.inverse();
+  }
+}
+
 }  // namespace
+
+std::string_view to_string(CircleFitStatus status) {
+  switch (status) {
+    case CircleFitStatus::kOk:
+      return "ok";
+    case CircleFitStatus::kTooFewPoints:
+      return "too few points (a circle needs at least 3)";
+    case CircleFitStatus::kNonFinite:
+      return "a point is NaN or infinite";
+    case CircleFitStatus::kCollinear:
+      return "the points are collinear or all equal";
+  }
+  return "?";
+}
 
 double circle_rms_residual(std::span<const Eigen::Vector2d> points, const Eigen::Vector2d& centre,
                            double radius) noexcept {
@@ -150,6 +219,68 @@ CircleFit fit_circle_taubin(std::span<const Eigen::Vector2d> points) noexcept {
   fit.radius = radius;
   fit.rms_residual = circle_rms_residual(points, centre, radius);
   fit.status = CircleFitStatus::kOk;
+  add_statistics(points, frame, fit);
+  return fit;
+}
+
+CircleFit refine_circle_geometric(std::span<const Eigen::Vector2d> points, const CircleFit& start,
+                                  const CircleRefineOptions& options) noexcept {
+  if (start.status != CircleFitStatus::kOk || points.size() < 3) return start;
+  Frame frame;
+  if (!centre_and_scale(points, frame) || frame.scale == 0.0) return start;
+
+  // Levenberg–Marquardt with Marquardt's diagonal scaling (JᵀJ + λ diag JᵀJ) δ = −Jᵀd, in the
+  // centred, scaled frame where every parameter is of order one.
+  Eigen::Vector3d theta((start.centre.x() - frame.mean.x()) / frame.scale,
+                        (start.centre.y() - frame.mean.y()) / frame.scale,
+                        start.radius / frame.scale);
+  GeometricNormal n = geometric_normal(points, frame, theta);
+  double lambda = 1e-3;
+  int iterations = 0;
+  bool converged = false;
+  while (iterations < options.max_iterations) {
+    ++iterations;
+    Eigen::Matrix3d a = n.jtj;
+    a.diagonal() *= 1.0 + lambda;
+    const Eigen::Vector3d delta = a.ldlt().solve(-n.jtd);
+    if (!delta.allFinite()) break;
+    const Eigen::Vector3d trial = theta + delta;
+    const GeometricNormal m =
+        trial.z() > 0.0 ? geometric_normal(points, frame, trial) : GeometricNormal{};
+    if (trial.z() > 0.0 && std::isfinite(m.cost) && m.cost <= n.cost) {
+      theta = trial;
+      n = m;
+      lambda = std::max(lambda * 0.1, 1e-12);
+      if (delta.norm() <= options.step_tolerance * theta.z()) {
+        converged = true;
+        break;
+      }
+    } else {
+      lambda *= 10.0;
+      // No step, however short, lowers the cost: the start is the minimum to rounding.
+      if (lambda > 1e12) {
+        converged = true;
+        break;
+      }
+    }
+  }
+
+  CircleFit fit = start;
+  fit.method = CircleFitMethod::kGeometric;
+  fit.iterations = iterations;
+  fit.converged = converged;
+  fit.centre = frame.mean + frame.scale * theta.head<2>();
+  fit.radius = frame.scale * theta.z();
+  fit.rms_residual = circle_rms_residual(points, fit.centre, fit.radius);
+  add_statistics(points, frame, fit);
+  return fit;
+}
+
+CircleFit fit_circle_geometric(std::span<const Eigen::Vector2d> points,
+                               const CircleRefineOptions& options) noexcept {
+  const CircleFit start = fit_circle_taubin(points);
+  CircleFit fit = refine_circle_geometric(points, start, options);
+  fit.method = CircleFitMethod::kGeometric;  // also for a refused start: the method asked for
   return fit;
 }
 

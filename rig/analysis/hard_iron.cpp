@@ -2,31 +2,31 @@
 
 #include <vector>
 
-#include "estimators/circle_fit.hpp"
-
 namespace imurig::analysis {
 
 HardIronEstimate estimate_hard_iron_xy(const ImuRecording& recording, std::int64_t start_ns,
                                        std::int64_t end_ns) {
   HardIronEstimate out;
-  std::vector<Eigen::Vector2d> points;
-  points.reserve(recording.mag.size());
+  std::vector<Vec3> samples;
+  samples.reserve(recording.mag.size());
   for (const TriadSample& s : recording.mag) {
-    if (s.t_ns >= start_ns && s.t_ns <= end_ns) points.emplace_back(s.v.x(), s.v.y());
+    if (s.t_ns >= start_ns && s.t_ns <= end_ns) samples.push_back(s.v);
   }
-  out.points = points.size();
-  if (points.empty()) {
+  out.points = samples.size();
+  if (samples.empty()) {
     out.reason = "no magnetometer samples in the motion phase";
     return out;
   }
-  const est::CircleFit fit = est::fit_circle_taubin(points);
-  if (fit.status != est::CircleFitStatus::kOk) {
-    out.reason = "circle fit failed on the motion phase";
+  out.calibration = est::calibrate_mag(samples, est::MagFitModel::kCircle);
+  if (!out.calibration.ok()) {
+    out.reason = "circle fit refused on the motion phase (" +
+                 std::string(est::to_string(out.calibration.status)) +
+                 "): " + out.calibration.message;
     return out;
   }
-  out.offset_uT = Vec3(fit.centre.x(), fit.centre.y(), 0.0);
-  out.radius_uT = fit.radius;
-  out.rms_residual_uT = fit.rms_residual;
+  out.offset_uT = Vec3(out.calibration.hard_iron_uT.x(), out.calibration.hard_iron_uT.y(), 0.0);
+  out.radius_uT = out.calibration.radius_uT;
+  out.rms_residual_uT = out.calibration.quality.rms_residual_uT;
   out.applied = true;
   return out;
 }

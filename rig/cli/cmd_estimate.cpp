@@ -1,6 +1,8 @@
 // `rig estimate`: any estimator on a recording made elsewhere (CSV, sensor frame, SI units).
 // The reference field comes from the rest phase (B0 = [|B_h|, 0, B_v], magnetic-north NED) unless
 // --b0 gives it; the magnetometer hard iron is removed by the circle fit on the motion phase.
+// --noise imu.yaml|noise.json sets the filter's noise parameters from an identified model
+// (estimators/noise_model.hpp, filter_noise); --param still overrides single keys.
 #include <algorithm>
 #include <iostream>
 #include <memory>
@@ -9,12 +11,14 @@
 #include <vector>
 
 #include "estimators/initialisation.hpp"
+#include "estimators/noise_model.hpp"
 #include "estimators/registry.hpp"
 #include "estimators/replay.hpp"
 #include "rig/analysis/hard_iron.hpp"
 #include "rig/analysis/run_estimators.hpp"
 #include "rig/cli/commands.hpp"
 #include "rig/io/float_format.hpp"
+#include "rig/io/noise_model_io.hpp"
 #include "rig/io/recording_csv.hpp"
 #include "rig/io/result_table.hpp"
 
@@ -33,6 +37,7 @@ struct EstimateOptions {
   std::string hard_iron = "auto";
   double motion_threshold_dps = 5.0;
   std::string format = "table";
+  std::string noise;
 };
 
 // Motion slower than this is not used for the hard-iron circle: the arc would be too short.
@@ -41,6 +46,20 @@ constexpr double kMinMotionForHardIronS = 5.0;
 std::string vec_text(const Vec3& v) {
   return io::format_shortest(v.x()) + "," + io::format_shortest(v.y()) + "," +
          io::format_shortest(v.z());
+}
+
+// The filter parameters a noise model sets, as overrides: the ESKFs take the gyro white noise,
+// the gyro bias walk and the accelerometer σ; the complementary filters the accelerometer σ
+// (their q-method weight).
+est::ParamOverrides noise_overrides(const est::NoiseModel& model, const std::string& estimator) {
+  const est::FilterNoise f = est::filter_noise(model);
+  est::ParamOverrides out;
+  if (estimator == "eskf" || estimator == "eskf-adaptive" || estimator == "eskf-lever") {
+    out.emplace_back("gyro_noise", vec_text(f.gyro_noise));
+    out.emplace_back("gyro_bias_walk", vec_text(f.gyro_bias_walk));
+  }
+  out.emplace_back("acc_sigma", io::format_shortest(f.acc_sigma));
+  return out;
 }
 
 void run_estimate(const EstimateOptions& o) {
@@ -55,6 +74,11 @@ void run_estimate(const EstimateOptions& o) {
                              ": has no accelerometer samples; every estimator needs them");
   }
   est::EstimatorSetup setup;
+  if (!o.noise.empty()) {
+    if (!est::is_estimator_name(o.estimator)) est::make_estimator(o.estimator);  // names the set
+    setup.overrides = noise_overrides(io::read_noise_model(o.noise), o.estimator);
+  }
+  const std::size_t noise_keys = setup.overrides.size();
   for (const std::string& p : o.params) {
     const std::size_t eq = p.find('=');
     if (eq == std::string::npos || eq == 0) {
@@ -118,6 +142,14 @@ void run_estimate(const EstimateOptions& o) {
   row("b0_uT", vec_text(setup.b0_world_uT) + (o.b0.empty() ? " (from rest)" : " (given)"));
   row("hard_iron_uT",
       hard_iron.applied ? vec_text(hard_iron.offset_uT) : "not removed: " + hard_iron.reason);
+  if (!o.noise.empty()) {
+    std::string applied;
+    for (std::size_t i = 0; i < noise_keys; ++i) {
+      const auto& [key, value] = setup.overrides[i];
+      applied += (applied.empty() ? "" : "; ") + key + "=" + value;
+    }
+    row("noise_model", o.noise + ": " + applied + (o.params.empty() ? "" : " (then --param)"));
+  }
   row("initial_bias_rad_s", vec_text(run.initial.gyro_bias_rad_s));
   row("rejected_gyr", static_cast<std::int64_t>(run.diagnostics.rejected_gyr));
   row("rejected_acc", static_cast<std::int64_t>(run.diagnostics.rejected_acc));
@@ -161,6 +193,9 @@ void add_estimate_command(CLI::App& app) {
   cmd->add_option("--format", options->format, "Summary format")
       ->check(CLI::IsMember({"table", "csv", "json"}))
       ->capture_default_str();
+  cmd->add_option("--noise", options->noise,
+                  "Noise model (Kalibr imu.yaml or noise.json from `rig allan`) for the filter's "
+                  "gyro_noise, gyro_bias_walk and acc_sigma; --param overrides it");
   cmd->callback([options] { run_estimate(*options); });
 }
 

@@ -1,5 +1,7 @@
 // `rig simulate`: the paper's simulation study (Tables 4 and 5) on the simulated turntable and
-// BNO055, every estimator in both initialisation modes.
+// BNO055, every estimator in both initialisation modes; `rig simulate static` writes a simulated
+// static record for the Allan analysis (`rig allan`). `--noise model.json|imu.yaml` replaces the
+// simulated sensor noise by an identified model (rig/sim/noise_model_sim.hpp).
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -8,12 +10,18 @@
 #include <string>
 #include <vector>
 
+#include "estimators/param_binder.hpp"
 #include "estimators/registry.hpp"
 #include "rig/analysis/study.hpp"
 #include "rig/cli/commands.hpp"
 #include "rig/cli/samples_csv.hpp"
 #include "rig/cli/study_tables.hpp"
+#include "rig/io/noise_model_io.hpp"
+#include "rig/io/recording_csv.hpp"
 #include "rig/io/result_table.hpp"
+#include "rig/sim/noise_model_sim.hpp"
+#include "rig/sim/sim_profiles.hpp"
+#include "rig/sim/static_record.hpp"
 
 namespace imurig::cli {
 namespace {
@@ -32,6 +40,17 @@ struct SimulateOptions {
   std::string layout = "all";
   std::string samples_csv;
   unsigned threads = 0;
+  std::string noise;
+};
+
+struct StaticOptions {
+  double hours = 7.0;
+  std::uint64_t seed = 1;
+  std::string profile = "paper";
+  std::string out;
+  std::string noise;
+  std::vector<std::string> sim;
+  bool mag = true;
 };
 
 est::ParamOverrides parse_overrides(const std::vector<std::string>& params) {
@@ -51,6 +70,16 @@ std::vector<est::InitMode> parse_init_modes(const std::string& text) {
   return {analysis::parse_init_mode(text)};
 }
 
+// The noise model of --noise as simulator overrides, placed before the user's --sim so that an
+// explicit --sim key still wins. Notes (terms the sensor model cannot represent) go to stderr.
+est::ParamOverrides noise_overrides(const std::string& path, const sim::SimConfig& base) {
+  const est::NoiseModel model = io::read_noise_model(path);
+  std::vector<std::string> notes;
+  est::ParamOverrides out = sim::noise_model_overrides(model, base.imu, &notes);
+  for (const std::string& n : notes) std::cerr << "--noise " << path << ": " << n << "\n";
+  return out;
+}
+
 void run_simulate(const SimulateOptions& o) {
   const io::OutputFormat format = io::parse_output_format(o.format);
   analysis::StudyConfig config;
@@ -62,7 +91,10 @@ void run_simulate(const SimulateOptions& o) {
   config.estimators.estimators = o.estimators;
   config.estimators.init_modes = parse_init_modes(o.init);
   config.estimators.setup.overrides = parse_overrides(o.params);
-  config.sim_overrides = parse_overrides(o.sim);
+  if (!o.noise.empty()) {
+    config.sim_overrides = noise_overrides(o.noise, sim::make_sim_config(config.profile));
+  }
+  for (auto& kv : parse_overrides(o.sim)) config.sim_overrides.push_back(std::move(kv));
   config.reference = o.reference == "known"  ? analysis::ReferenceField::kKnownEarthField
                      : o.reference == "rest" ? analysis::ReferenceField::kSensorAtRest
                                              : analysis::ReferenceField::kByProfile;
@@ -101,6 +133,49 @@ void run_simulate(const SimulateOptions& o) {
                  "acceleration RMSE\n";
     metrics_table(rows).write_table(std::cout);
   }
+}
+
+void run_static(const StaticOptions& o) {
+  if (!(o.hours > 0.0 && o.hours <= 100.0)) {
+    throw std::invalid_argument("--hours must be in (0, 100]");
+  }
+  sim::SimConfig config = sim::make_sim_config(sim::parse_sim_profile(o.profile));
+  est::ParamOverrides overrides;
+  if (!o.noise.empty()) overrides = noise_overrides(o.noise, config);
+  for (auto& kv : parse_overrides(o.sim)) overrides.push_back(std::move(kv));
+  est::ParamBinder binder;
+  sim::bind_params(config, binder);
+  for (const auto& [key, value] : overrides) binder.set(key, value);
+  config.imu.mag.enabled = o.mag;
+  const double duration_s = o.hours * 3600.0;
+  const ImuRecording rec = sim::simulate_static_record(config, duration_s, o.seed);
+  io::write_recording_csv(o.out, rec);
+  std::cout << "Static record: profile " << o.profile << ", seed " << o.seed << ", " << duration_s
+            << " s, " << rec.gyr.size() << " gyro, " << rec.acc.size() << " accelerometer, "
+            << rec.mag.size() << " magnetometer samples"
+            << (o.noise.empty() ? std::string() : ", noise from " + o.noise) << " -> " << o.out
+            << "\n";
+}
+
+CLI::App* add_static_subcommand(CLI::App& simulate) {
+  auto options = std::make_shared<StaticOptions>();
+  CLI::App* cmd = simulate.add_subcommand(
+      "static",
+      "Write a simulated static record (sensor at rest; gyro, accelerometer, "
+      "magnetometer) for `rig allan`");
+  cmd->add_option("--hours", options->hours, "Record length, h (the paper's noise run: 7 h)")
+      ->capture_default_str();
+  cmd->add_option("--seed", options->seed, "Run seed")->capture_default_str();
+  cmd->add_option("--profile", options->profile, "Simulation profile")
+      ->check(CLI::IsMember({"paper", "realistic"}))
+      ->capture_default_str();
+  cmd->add_option("--out", options->out, "Output recording CSV")->required();
+  cmd->add_option("--noise", options->noise,
+                  "Sensor noise from a model: noise.json or Kalibr imu.yaml (from `rig allan`)");
+  cmd->add_option("--sim", options->sim, "Simulator override key=value (repeatable)");
+  cmd->add_flag("!--no-mag", options->mag, "Leave the magnetometer out of the record");
+  cmd->callback([options] { run_static(*options); });
+  return cmd;
 }
 
 }  // namespace
@@ -144,7 +219,15 @@ void add_simulate_command(CLI::App& app) {
                   "Directory for per-sample CSV files (truth, estimate, errors)");
   cmd->add_option("--threads", options->threads, "Worker threads (0: one per core)")
       ->capture_default_str();
-  cmd->callback([options] { run_simulate(*options); });
+  cmd->add_option("--noise", options->noise,
+                  "Sensor noise from a model: noise.json or Kalibr imu.yaml (from `rig allan`); "
+                  "--sim keys still override it");
+  CLI::App* static_cmd = add_static_subcommand(*cmd);
+  cmd->require_subcommand(0, 1);
+  cmd->callback([options, static_cmd] {
+    if (static_cmd->parsed()) return;  // `rig simulate static` ran instead of the study
+    run_simulate(*options);
+  });
 }
 
 namespace {

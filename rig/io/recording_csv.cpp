@@ -1,4 +1,5 @@
 #include "rig/io/recording_csv.hpp"
+#include "rig/io/text_file.hpp"
 
 #include <algorithm>
 #include <cerrno>
@@ -282,26 +283,6 @@ class Parser {
   std::size_t last_line_[3] = {0, 0, 0};
 };
 
-std::string read_file(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    throw std::runtime_error(path.string() + ": cannot open for reading: " + std::strerror(errno));
-  }
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) throw std::runtime_error(path.string() + ": read error");
-  return text;
-}
-
-void write_file(const std::filesystem::path& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) {
-    throw std::runtime_error(path.string() + ": cannot open for writing: " + std::strerror(errno));
-  }
-  out.write(text.data(), static_cast<std::streamsize>(text.size()));
-  out.close();
-  if (!out) throw std::runtime_error(path.string() + ": write error");
-}
-
 void check_stream(const std::vector<TriadSample>& samples, std::string_view sensor) {
   for (std::size_t i = 0; i < samples.size(); ++i) {
     if (!samples[i].v.allFinite()) {
@@ -352,7 +333,7 @@ ImuRecording parse_recording_csv(std::string_view text, std::string_view source_
 }
 
 ImuRecording read_recording_csv(const std::filesystem::path& path) {
-  const std::string text = read_file(path);
+  const std::string text = read_text_file(path);
   return parse_recording_csv(text, path.string());
 }
 
@@ -399,7 +380,7 @@ std::string format_recording_csv(const ImuRecording& rec) {
 }
 
 void write_recording_csv(const std::filesystem::path& path, const ImuRecording& recording) {
-  write_file(path, format_recording_csv(recording));
+  write_text_file(path, format_recording_csv(recording));
 }
 
 std::string format_estimates_csv(const std::vector<est::EstimateSample>& estimates,
@@ -427,7 +408,7 @@ std::string format_estimates_csv(const std::vector<est::EstimateSample>& estimat
 
 void write_estimates_csv(const std::filesystem::path& path,
                          const std::vector<est::EstimateSample>& estimates, OutputFrame frame) {
-  write_file(path, format_estimates_csv(estimates, frame));
+  write_text_file(path, format_estimates_csv(estimates, frame));
 }
 
 }  // namespace imurig::io
