@@ -1,0 +1,190 @@
+// `rig sim`: a simulated rig in its own process, on pseudo-terminals, on scaled wall time
+// (issue 5, item 3; design.md §3, "Time in simulation"). It prints one line per device,
+//
+//   turntable serial:///dev/pts/7?baud=115200
+//
+// then `ready`, and serves until SIGINT/SIGTERM or --duration, so the real driver can be pointed
+// at it with a serial URL exactly as at the lab bench: `rig table --port serial:///dev/pts/7 ...`.
+// Fault times (--stall-at-s, --overheat, --low-voltage) are seconds of the simulation's clock,
+// which starts at zero when the process starts and runs --time-scale times faster than the wall.
+//
+// The simulated module joins this process when its simulator lands; today the rig is the
+// turntable alone.
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+#include <boost/asio/signal_set.hpp>
+
+#include "rig/cli/commands.hpp"
+#include "rig/devices/turntable/zaber_driver.hpp"
+#include "rig/sim/line_noise_stream.hpp"
+#include "rig/sim/zaber_stage_sim.hpp"
+#include "rig/transport/event_loop.hpp"
+#include "rig/transport/pty_pair.hpp"
+
+namespace imurig::cli {
+namespace {
+
+struct SimOptions {
+  double time_scale = 1.0;
+  std::uint64_t seed = 1;
+  double duration_s = 0.0;
+  int device = 1;
+  double deg_per_microstep = rig::zaber::kDefaultDegreesPerMicrostep;
+  std::optional<double> maxspeed_dps;
+  double power_up_deg = 0.0;
+  bool wrap = false;
+  std::optional<double> stall_at_s;
+  std::optional<double> stall_at_deg;
+  std::vector<double> overheat;     // start, duration
+  std::vector<double> low_voltage;  // start, duration
+  double drop_reply_rate = 0.0;
+  double bad_checksum_rate = 0.0;
+  double garble_rate = 0.0;
+  double drop_byte_rate = 0.0;
+};
+
+std::optional<sim::FaultWindow> window(const std::vector<double>& v, const char* option) {
+  if (v.empty()) return std::nullopt;
+  if (v.size() != 2 || !(v[0] >= 0.0) || !(v[1] > 0.0)) {
+    throw std::invalid_argument(std::string(option) +
+                                " takes START,DURATION in simulated seconds (START >= 0, "
+                                "DURATION > 0)");
+  }
+  return sim::FaultWindow{v[0], v[1]};
+}
+
+void check_rate(double r, const char* option) {
+  if (!(r >= 0.0 && r <= 1.0)) {
+    throw std::invalid_argument(std::string(option) + " must be a probability in [0, 1]");
+  }
+}
+
+sim::ZaberStageConfig stage_config(const SimOptions& o) {
+  if (!(o.deg_per_microstep > 0.0) || !std::isfinite(o.deg_per_microstep)) {
+    throw std::invalid_argument("--deg-per-microstep must be finite and > 0");
+  }
+  check_rate(o.drop_reply_rate, "--drop-reply-rate");
+  check_rate(o.bad_checksum_rate, "--bad-checksum-rate");
+  sim::ZaberStageConfig c;
+  c.device_address = o.device;
+  c.degrees_per_microstep = o.deg_per_microstep;
+  c.microsteps_per_revolution = std::llround(360.0 / o.deg_per_microstep);
+  const double velocity_unit = rig::zaber::kVelocityUnitsPerMicrostepPerS / o.deg_per_microstep;
+  if (o.maxspeed_dps) {
+    if (!(*o.maxspeed_dps > 0.0)) throw std::invalid_argument("--maxspeed-dps must be > 0");
+    c.maxspeed = std::llround(*o.maxspeed_dps * velocity_unit);
+    c.maxspeed_limit = std::max(c.maxspeed_limit, c.maxspeed);
+  }
+  c.power_up_microsteps = std::llround(o.power_up_deg / o.deg_per_microstep);
+  c.wrap_position = o.wrap;
+  c.faults.seed = o.seed;
+  c.faults.stall_at_s = o.stall_at_s;
+  c.faults.stall_at_deg = o.stall_at_deg;
+  c.faults.overheat = window(o.overheat, "--overheat");
+  c.faults.low_voltage = window(o.low_voltage, "--low-voltage");
+  c.faults.drop_reply_rate = o.drop_reply_rate;
+  c.faults.bad_checksum_rate = o.bad_checksum_rate;
+  return c;
+}
+
+void run_sim(const SimOptions& o) {
+  if (!(o.time_scale > 0.0) || !std::isfinite(o.time_scale) || o.time_scale > 1000.0) {
+    throw std::invalid_argument("--time-scale must be in (0, 1000]");
+  }
+  if (!(o.duration_s >= 0.0)) throw std::invalid_argument("--duration must be >= 0");
+  check_rate(o.garble_rate, "--garble-rate");
+  check_rate(o.drop_byte_rate, "--drop-byte-rate");
+  const sim::ZaberStageConfig config = stage_config(o);
+
+  rig::set_time_mode(rig::TimeMode::kScaledWall, o.time_scale);
+  rig::EventLoop loop;
+  rig::PtyPair table_pty(loop);
+  // The same seed drives the stage's faults and the line's, on separate streams.
+  const rig::LineFaults noise{o.garble_rate, o.drop_byte_rate};
+  sim::ZaberStageSim stage(loop,
+                           std::make_unique<sim::LineNoiseStream>(table_pty.master(), noise, noise,
+                                                                  o.seed ^ 0x9E3779B97F4A7C15ULL),
+                           config);
+
+  std::atomic<bool> stop{false};
+  boost::asio::signal_set signals(loop.context(), SIGINT, SIGTERM);
+  signals.async_wait([&](const boost::system::error_code& ec, int) {
+    if (!ec) stop = true;
+  });
+
+  std::cout << "turntable serial://" << table_pty.slave_path() << "?baud=115200\n"
+            << fmt::format("time scale {} (simulated seconds per wall second), seed {}\n",
+                           o.time_scale, o.seed)
+            << "ready" << std::endl;
+
+  const auto deadline =
+      o.duration_s > 0.0
+          ? rig::RigClock::now() + std::chrono::nanoseconds(std::llround(o.duration_s * 1e9))
+          : rig::RigClock::time_point::max();
+  loop.run_until([&] { return stop.load(); }, deadline);
+  signals.cancel();
+  const auto& s = stage.stats();
+  std::cout << fmt::format(
+                   "stopped at t = {:.3f} s: {} command lines, {} replies ({} dropped), {} "
+                   "alerts, table at {:.6f}°",
+                   rig::seconds_since_start(rig::RigClock::now()), s.lines, s.replies,
+                   s.replies_dropped, s.alerts,
+                   static_cast<double>(stage.counter()) * config.degrees_per_microstep)
+            << std::endl;
+}
+
+void add_sim_command(CLI::App& app) {
+  auto o = std::make_shared<SimOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "sim",
+      "Run a simulated rig (Zaber turntable) on pseudo-terminals, on scaled wall time; prints "
+      "the serial URLs to point drivers at");
+  cmd->add_option("--time-scale", o->time_scale, "Simulated seconds per wall second")
+      ->capture_default_str();
+  cmd->add_option("--seed", o->seed, "Seed of every fault's random source")->capture_default_str();
+  cmd->add_option("--duration", o->duration_s,
+                  "Stop after this many simulated seconds (0: run until SIGINT/SIGTERM)")
+      ->capture_default_str();
+  cmd->add_option("--device", o->device, "The stage's daisy-chain address")->capture_default_str();
+  cmd->add_option("--deg-per-microstep", o->deg_per_microstep, "The stage's resolution")
+      ->capture_default_str();
+  cmd->add_option("--maxspeed-dps", o->maxspeed_dps,
+                  "The stage's power-up maxspeed in °/s (default 360)");
+  cmd->add_option("--power-up-deg", o->power_up_deg, "Table angle at power-up")
+      ->capture_default_str();
+  cmd->add_flag("--wrap", o->wrap, "Report the position modulo one turn (cyclic stage)");
+  cmd->add_option("--stall-at-s", o->stall_at_s, "Stall (FS) at this simulated time, if moving");
+  cmd->add_option("--stall-at-deg", o->stall_at_deg,
+                  "Stall (FS) when the position passes this angle (° from home)");
+  cmd->add_option("--overheat", o->overheat, "Overheat (FD, WT) from START for DURATION s")
+      ->delimiter(',')
+      ->expected(2);
+  cmd->add_option("--low-voltage", o->low_voltage,
+                  "Supply voltage out of range (WV) from START for DURATION s")
+      ->delimiter(',')
+      ->expected(2);
+  cmd->add_option("--drop-reply-rate", o->drop_reply_rate, "Probability of a missing reply")
+      ->capture_default_str();
+  cmd->add_option("--bad-checksum-rate", o->bad_checksum_rate,
+                  "Probability of a wrong :CC on a checksummed reply")
+      ->capture_default_str();
+  cmd->add_option("--garble-rate", o->garble_rate, "Probability per byte of corruption")
+      ->capture_default_str();
+  cmd->add_option("--drop-byte-rate", o->drop_byte_rate, "Probability per byte of losing it")
+      ->capture_default_str();
+  cmd->callback([o] { run_sim(*o); });
+}
+
+const CommandRegistration kRegistration{65, add_sim_command};
+
+}  // namespace
+}  // namespace imurig::cli

@@ -1,0 +1,73 @@
+// `rig table` end to end through the built binary, on the in-process simulated stage (sim:).
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace imurig {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct CliRun {
+  int exit_code;
+  std::string output;  // stdout and stderr
+};
+
+CliRun rig_table(const std::string& args) {
+  const fs::path log = fs::temp_directory_path() / ("rig_table_test_" + std::to_string(::getpid()));
+  const std::string command =
+      std::string(IMURIG_RIG_EXE) + " table " + args + " > " + log.string() + " 2>&1";
+  const int status = std::system(command.c_str());
+  std::ifstream in(log);
+  std::stringstream text;
+  text << in.rdbuf();
+  fs::remove(log);
+  return {WEXITSTATUS(status), text.str()};
+}
+
+TEST(CmdTable, IdentifiesTheSimulatedStage) {
+  const CliRun r = rig_table("--port sim: identify");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("device id      60001"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("1536000 microsteps/turn"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("max rate       360.000 °/s"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("WR (no reference position"), std::string::npos) << r.output;
+}
+
+TEST(CmdTable, TurnsExactRevolutionsAndHomes) {
+  CliRun r = rig_table("--port 'sim:zaber?power_up_deg=30' turn 3 --rate -180");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("-4608000 microsteps, exactly on target"), std::string::npos) << r.output;
+  r = rig_table("--port 'sim:zaber?power_up_deg=30' home");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("homed: 0.000000° (0 microsteps)"), std::string::npos) << r.output;
+  r = rig_table("--port sim: rate 45 --duration 2");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("ran 2.000 s at 45.000 °/s"), std::string::npos) << r.output;
+}
+
+TEST(CmdTable, ReportsLimitsFaultsAndBadOptions) {
+  CliRun r = rig_table("--port 'sim:zaber?maxspeed_dps=270' rate 300");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("exceeds the stage's maxspeed 270.000 °/s"), std::string::npos)
+      << r.output;
+  r = rig_table("--port 'sim:zaber?stall_at_s=1' turn 2 --rate 90");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("stall detected"), std::string::npos) << r.output;
+  r = rig_table("--port 'sim:zaber?bogus=1' pos");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("option 'bogus' unknown"), std::string::npos) << r.output;
+  r = rig_table("--port sim:module pos");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("not a turntable simulator"), std::string::npos) << r.output;
+}
+
+}  // namespace
+}  // namespace imurig
