@@ -9,6 +9,7 @@
 #include <iostream>
 #include <memory>
 #include <optional>
+#include <set>
 #include <stdexcept>
 #include <string>
 #include <variant>
@@ -16,6 +17,7 @@
 #include <fmt/format.h>
 
 #include "rig/cli/commands.hpp"
+#include "rig/devices/turntable/turntable_config.hpp"
 #include "rig/devices/turntable/zaber_driver.hpp"
 #include "rig/sim/zaber_stage_sim.hpp"
 #include "rig/transport/connection_string.hpp"
@@ -28,6 +30,8 @@ namespace {
 using rig::zaber::ZaberDriver;
 
 struct TableOptions {
+  std::string config_file;
+  std::set<std::string> given;  // options named on the command line: they override the file
   std::string port;
   int device = 1;
   int axis = 1;
@@ -227,21 +231,34 @@ void run_table(const TableOptions& o, Action action) {
   if (!(o.poll_hz > 0.0) || o.poll_hz > 1000.0) {
     throw std::invalid_argument("--poll-hz must be in (0, 1000]");
   }
-  rig::zaber::DriverConfig config;
-  config.device = o.device;
-  config.axis = o.axis;
-  config.degrees_per_microstep = o.deg_per_microstep;
-  config.resolution = o.resolution;
-  config.position_cycle_microsteps = o.cycle;
-  config.reply_timeout = std::chrono::milliseconds(o.timeout_ms);
-  config.max_attempts = o.attempts;
-  config.checksums = !o.no_checksums;
-  config.max_accel_dps2 = o.max_accel_dps2;
+  // The rig configuration file first (docs/turntable.md, "Rig configuration"), then every option
+  // named on the command line.
+  rig::zaber::TurntableConfig file;
+  if (!o.config_file.empty()) file = rig::zaber::load_turntable_config(o.config_file);
+  rig::zaber::DriverConfig config = file.driver;
+  auto given = [&](const char* name) { return o.config_file.empty() || o.given.count(name) > 0; };
+  const std::string port = o.given.count("--port") > 0 ? o.port : file.port;
+  if (port.empty()) {
+    throw std::invalid_argument("--port is required (or a 'port:' in the --config file)");
+  }
+  if (given("--device")) config.device = o.device;
+  if (given("--axis")) config.axis = o.axis;
+  if (given("--deg-per-microstep")) config.degrees_per_microstep = o.deg_per_microstep;
+  if (given("--resolution")) config.resolution = o.resolution;
+  if (given("--cycle")) config.position_cycle_microsteps = o.cycle;
+  if (given("--timeout-ms")) config.reply_timeout = std::chrono::milliseconds(o.timeout_ms);
+  if (given("--attempts")) config.max_attempts = o.attempts;
+  if (given("--no-checksums")) config.checksums = !o.no_checksums;
+  if (given("--max-accel")) config.max_accel_dps2 = o.max_accel_dps2;
   config.validate();
 
-  const rig::ConnectionTarget target = rig::parse_connection_string(o.port);
+  const rig::ConnectionTarget target = rig::parse_connection_string(port);
   if (const auto* sim_target = std::get_if<rig::SimTarget>(&target)) {
-    const SimSetup setup = sim_setup(*sim_target, o);
+    TableOptions effective = o;  // the simulated stage is built like the configured one
+    effective.device = config.device;
+    effective.deg_per_microstep = config.degrees_per_microstep;
+    effective.resolution = config.resolution;
+    const SimSetup setup = sim_setup(*sim_target, effective);
     rig::set_time_mode(rig::TimeMode::kVirtual);
     rig::EventLoop loop;
     rig::PipeConfig pipe_config;
@@ -272,8 +289,10 @@ void add_table_command(CLI::App& app) {
       "table", "Drive the turntable (Zaber ASCII): identify, home, rotate, read back, faults");
   cmd->add_option("--port", o->port,
                   "Connection string: serial:///dev/ttyUSB0, /dev/ttyUSB0, usb:VID:PID, or sim: "
-                  "/ sim:zaber?key=value (in-process simulated stage, virtual time)")
-      ->required();
+                  "/ sim:zaber?key=value (in-process simulated stage, virtual time)");
+  cmd->add_option("--config", o->config_file,
+                  "Rig configuration file (YAML, a 'turntable:' section); options named here "
+                  "override it");
   cmd->add_option("--device", o->device, "Daisy-chain address 1..99")->capture_default_str();
   cmd->add_option("--axis", o->axis, "Axis number")->capture_default_str();
   cmd->add_option("--deg-per-microstep", o->deg_per_microstep,
@@ -301,7 +320,12 @@ void add_table_command(CLI::App& app) {
 
   auto action = [&](const char* name, const char* help, Action a) {
     CLI::App* sub = cmd->add_subcommand(name, help);
-    sub->callback([o, a] { run_table(*o, a); });
+    sub->callback([o, a, cmd] {
+      for (const CLI::Option* opt : cmd->get_options()) {
+        if (opt->count() > 0) o->given.insert(opt->get_name());
+      }
+      run_table(*o, a);
+    });
     return sub;
   };
   action("identify", "Identity, resolution, limits, warnings", Action::kIdentify);

@@ -69,5 +69,25 @@ TEST(CmdTable, ReportsLimitsFaultsAndBadOptions) {
   EXPECT_NE(r.output.find("not a turntable simulator"), std::string::npos) << r.output;
 }
 
+TEST(CmdTable, TakesTheStageFromTheRigConfigurationFile) {
+  const fs::path config =
+      fs::temp_directory_path() / ("rig_table_config_" + std::to_string(::getpid()) + ".yaml");
+  {
+    std::ofstream out(config);
+    out << "turntable:\n  port: sim:zaber\n  degrees_per_microstep: 0.00046875\n";
+  }
+  CliRun r = rig_table("--config " + config.string() + " identify");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("768000 microsteps/turn"), std::string::npos) << r.output;
+  // An option on the command line overrides the file.
+  r = rig_table("--config " + config.string() + " --deg-per-microstep 0.000234375 identify");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("1536000 microsteps/turn"), std::string::npos) << r.output;
+  fs::remove(config);
+  r = rig_table("--config /nonexistent/rig.yaml pos");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("/nonexistent/rig.yaml: cannot open"), std::string::npos) << r.output;
+}
+
 }  // namespace
 }  // namespace imurig
