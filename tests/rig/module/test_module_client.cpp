@@ -1,0 +1,185 @@
+#include <gtest/gtest.h>
+
+#include "firmware-protocol/crc32.hpp"
+#include "firmware-protocol/message_codec.hpp"
+#include "rig/devices/module/download.hpp"
+#include "tests/rig/module/module_test_rig.hpp"
+
+namespace imurig::rig::module {
+namespace {
+
+using testing::ModuleTestRig;
+
+TEST(ModuleClient, IdentifiesAndConfiguresTheSimulatedModule) {
+  ModuleTestRig rig("client_identify");
+  auto id = rig.client->identify();
+  ASSERT_TRUE(id) << id.error().message;
+  EXPECT_EQ(id.value().protocol_version, fw::kProtocolVersion);
+  EXPECT_EQ(id.value().sensor.chip_id, 0xA0);
+  EXPECT_GT(id.value().storage_free_bytes, 0u);
+
+  fw::SensorConfig config;  // the paper's Table 1
+  auto applied = rig.client->configure(config);
+  ASSERT_TRUE(applied) << applied.error().message;
+  EXPECT_EQ(applied.value(), config);
+  auto read = rig.client->read_config();
+  ASSERT_TRUE(read);
+  EXPECT_EQ(read.value(), config);
+}
+
+TEST(ModuleClient, ClockFitRecoversOffsetAndRate) {
+  sim::SimulatedModuleConfig config;
+  config.clock_ppm = 50.0;
+  config.start_tick = 123'456;
+  ModuleTestRig rig("client_clock", {}, config);
+  std::vector<TimeSyncExchange> exchanges;
+  for (int i = 0; i < 20; ++i) {
+    auto e = rig.client->time_sync(false);
+    ASSERT_TRUE(e) << e.error().message;
+    exchanges.push_back(e.value());
+    rig.loop->run_for(std::chrono::seconds(10));
+  }
+  const ClockFit fit = fit_clock(exchanges);
+  EXPECT_NEAR((fit.rate - 1.0) * 1e6, 50.0, 1.0);
+  EXPECT_LT(fit.residual_rms_us, 200.0);
+}
+
+TEST(ModuleClient, RecordsListsAndDownloadsBitExact) {
+  ModuleTestRig rig("client_download");
+  rig.record("run1", 20.0);
+  const auto info = rig.info("run1");
+  EXPECT_GT(info.imu_samples, 1900u);
+  DownloadState state;
+  auto report = fetch_recording(*rig.client, info, state);
+  ASSERT_TRUE(report) << report.error().message;
+  EXPECT_EQ(state.data, testing::read_bytes(rig.module_file("run1")));
+  EXPECT_EQ(fw::crc32(state.data), info.crc32);
+}
+
+TEST(ModuleClient, RefusesToDownloadTheRecordingBeingWritten) {
+  ModuleTestRig rig("client_active");
+  ASSERT_TRUE(rig.client->start_recording("live", 0));
+  rig.loop->run_for(std::chrono::seconds(2));
+  auto list = rig.client->list_recordings();
+  ASSERT_TRUE(list);
+  ASSERT_EQ(list.value().size(), 1u);
+  DownloadState state;
+  auto report = fetch_recording(*rig.client, list.value()[0], state);
+  ASSERT_FALSE(report);
+  EXPECT_EQ(report.error().module_code, fw::ErrorCode::kRecordingInProgress);
+  EXPECT_NE(report.error().message.find("live"), std::string::npos);
+  // Asked anyway, the module refuses it too.
+  fw::RecordingInfo forged = list.value()[0];
+  forged.flags = 0;
+  auto forced = fetch_recording(*rig.client, forged, state);
+  ASSERT_FALSE(forced);
+  EXPECT_EQ(forced.error().module_code, fw::ErrorCode::kRecordingInProgress);
+}
+
+TEST(ModuleClient, TenMinuteDownloadSurvivesCorruptionAndDrops) {
+  ModuleTestRig rig("client_noisy");
+  rig.record("long", 600.0);
+  const auto info = rig.info("long");
+  LineFaults faults;
+  faults.corrupt_rate = 1e-3;
+  faults.drop_rate = 1e-3;
+  rig.pipe->set_faults(faults, faults);
+  DownloadState state;
+  auto report = fetch_recording(*rig.client, info, state);
+  ASSERT_TRUE(report) << report.error().message;
+  EXPECT_EQ(state.data, testing::read_bytes(rig.module_file("long")));
+  const std::uint64_t blocks = (info.size_bytes + report.value().final_block_size - 1) /
+                               report.value().final_block_size;
+  EXPECT_LE(report.value().requests, 5 * blocks);
+  EXPECT_LT(report.value().final_block_size, 4096);  // it adapted to the noisy line
+}
+
+TEST(ModuleClient, DownloadContinuesAcrossALinkLoss) {
+  ModuleTestRig rig("client_linkloss");
+  rig.record("cut", 300.0);
+  const auto info = rig.info("cut");
+  bool cut = false;
+  DownloadOptions options;
+  options.progress = [&](const DownloadProgress& p) {
+    if (!cut && p.bytes_received > p.total_bytes / 2) {
+      cut = true;
+      rig.pipe->lose_link(std::chrono::seconds(2));
+    }
+  };
+  DownloadState state;
+  auto report = fetch_recording(*rig.client, info, state, options);
+  ASSERT_TRUE(cut);
+  ASSERT_TRUE(report) << report.error().message;
+  EXPECT_EQ(state.data, testing::read_bytes(rig.module_file("cut")));
+}
+
+TEST(ModuleClient, ResumedDownloadFetchesOnlyTheMissingBlocks) {
+  ModuleTestRig rig("client_resume");
+  rig.record("part", 120.0);
+  const auto info = rig.info("part");
+  DownloadOptions options;
+  options.block_size = 1024;
+  options.max_idle_rounds = 1;
+  bool cut = false;
+  options.progress = [&](const DownloadProgress& p) {
+    if (!cut && p.bytes_received > p.total_bytes / 3) {
+      cut = true;
+      rig.pipe->lose_link(std::chrono::seconds(30), LinkLossKind::kDisconnect);
+    }
+  };
+  const auto out = rig.storage / "part.bin";
+  auto first = download_recording(*rig.client, "part", out, options);
+  ASSERT_TRUE(cut);
+  ASSERT_FALSE(first);
+  EXPECT_FALSE(std::filesystem::exists(out));  // nothing that looks complete
+  EXPECT_TRUE(std::filesystem::exists(out.string() + ".part"));
+  DownloadState saved;
+  ASSERT_TRUE(load_partial(out, info, saved));
+  const std::uint64_t had = saved.bytes_present();
+  EXPECT_GT(had, info.size_bytes / 3);
+
+  rig.loop->run_for(std::chrono::seconds(31));
+  options.progress = nullptr;
+  options.max_idle_rounds = 10;
+  auto second = download_recording(*rig.client, "part", out, options);
+  ASSERT_TRUE(second) << second.error().message;
+  EXPECT_EQ(second.value().bytes_resumed, had);
+  // Only the holes were requested: fewer blocks than the whole file.
+  const std::uint64_t missing_blocks = (info.size_bytes - had + 1023) / 1024;
+  EXPECT_LE(second.value().blocks, missing_blocks + 2);
+  EXPECT_EQ(testing::read_bytes(out), testing::read_bytes(rig.module_file("part")));
+  EXPECT_FALSE(std::filesystem::exists(out.string() + ".part"));
+}
+
+TEST(ModuleClient, NewerProtocolVersionGivesAClearError) {
+  set_time_mode(TimeMode::kVirtual);
+  EventLoop loop;
+  MemoryPipe pipe(loop, {});
+  auto host = pipe.host_end();
+  auto device = pipe.device_end();
+  ModuleClient client(loop, *host);
+  // A peer that answers everything with a version-2 identify response.
+  std::array<std::uint8_t, 256> in{};
+  std::function<void()> serve = [&] {
+    device->async_read_some(in, [&](const std::error_code& ec, std::size_t) {
+      if (ec) return;
+      fw::FrameHeader header;
+      header.version = 2;
+      header.type = fw::MessageType::kIdentifyResponse;
+      header.request_id = 1;
+      std::array<std::uint8_t, 64> payload{};
+      static std::array<std::uint8_t, 128> out{};
+      const std::size_t n = fw::encode_frame(header, payload, {}, out);
+      device->async_write(std::span(out).first(n), [](auto, auto) {});
+      serve();
+    });
+  };
+  serve();
+  auto id = client.identify();
+  ASSERT_FALSE(id);
+  EXPECT_EQ(id.error().kind, ClientError::Kind::kProtocol);
+  EXPECT_NE(id.error().message.find("version 2"), std::string::npos) << id.error().message;
+}
+
+}  // namespace
+}  // namespace imurig::rig::module
