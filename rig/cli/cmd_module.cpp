@@ -12,6 +12,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
 
 #include "rig/cli/commands.hpp"
 #include "rig/devices/module/download.hpp"
@@ -90,10 +91,11 @@ ModuleSession open_session(const ModuleOptions& options) {
   return s;
 }
 
+// By value: callers bind the result of a temporary Result (a reference would dangle).
 template <class T>
-const T& checked(const Result<T>& r) {
+T checked(Result<T> r) {
   if (!r) throw std::runtime_error(r.error().message);
-  return r.value();
+  return std::move(r).value();
 }
 
 std::string hex_id(const fw::ModuleId& id) {
