@@ -44,6 +44,9 @@ struct RecordedModule {
     config.seed = 7;
     simulated = std::make_unique<imurig::sim::SimulatedModule>(*loop, pipe->device_end(), config);
     simulated->start();
+    if (!loop->run_until([this] { return simulated->ready(); }, rig::RigClock::now() + 5s)) {
+      throw std::runtime_error("bench: the simulated module did not boot");
+    }
     host = pipe->host_end();
     client = std::make_unique<module::ModuleClient>(*loop, *host);
     const auto started = client->start_recording("ten-minutes", 600'000);

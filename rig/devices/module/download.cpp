@@ -122,6 +122,19 @@ Result<DownloadReport> fetch_recording(ModuleClient& client, const fw::Recording
   std::optional<ClientError> failure;
   bool activity = false;
   std::uint64_t ranges_finished = 0;  // ranges completed by their blocks (not expired ones)
+  std::uint64_t ranges_refused = 0;   // answered kBusy: requested again
+  int window = options.window;        // shrinks when the module says it has no room for more
+  // The idle timeout adapts to the line: the module batches frames into large writes, and on a
+  // slow line (115200 baud: 0.36 s per 4 KiB block) a batch takes longer than the default
+  // timeout. Three times the longest gap seen between blocks, capped at ten times the option;
+  // before the first block, four times the option (the first batch is on its way).
+  auto last_block_at = RigClock::time_point::min();
+  RigClock::duration longest_gap{0};
+  auto idle_timeout = [&] {
+    if (last_block_at == RigClock::time_point::min()) return 4 * options.idle_timeout;
+    return std::clamp<RigClock::duration>(3 * longest_gap, options.idle_timeout,
+                                          10 * options.idle_timeout);
+  };
   std::uint64_t present = report.bytes_resumed;
   auto last_progress = RigClock::time_point::min();
   std::uint64_t last_progress_bytes = 0;
@@ -153,6 +166,11 @@ Result<DownloadReport> fetch_recording(ModuleClient& client, const fw::Recording
       [&](std::uint16_t id, const fw::ReadBlockResponse& block) {
         ++report.blocks;
         activity = true;
+        const auto arrived = RigClock::now();
+        if (last_block_at != RigClock::time_point::min()) {
+          longest_gap = std::max(longest_gap, arrived - last_block_at);
+        }
+        last_block_at = arrived;
         const std::uint64_t end = std::uint64_t{block.offset} + block.data.size();
         if (block.file_size != state.size || end > state.size) return;  // not this file
         std::copy(block.data.begin(), block.data.end(),
@@ -165,6 +183,13 @@ Result<DownloadReport> fetch_recording(ModuleClient& client, const fw::Recording
             state.have[u] = 1;
             present += unit_end - u * kUnit;
           }
+        }
+        // The module serves ranges one after the other: while any block arrives, a range still
+        // queued behind it (nothing received yet) is waiting, not lost, so its idle clock
+        // restarts. Otherwise a slow line (a 64 KiB range takes 5.7 s at 115200 baud) would
+        // expire the queued range, re-request it and halve the block size for nothing.
+        for (auto& [queued_id, queued] : in_flight) {
+          if (queued.bytes_got == 0) queued.last_activity = RigClock::now();
         }
         auto it = in_flight.find(id);
         if (it == in_flight.end()) return;  // a late block of an expired range: kept anyway
@@ -182,6 +207,12 @@ Result<DownloadReport> fetch_recording(ModuleClient& client, const fw::Recording
       },
       [&](std::uint16_t id, const fw::ErrorResponse& error) {
         if (!in_flight.count(id)) return;
+        if (error.code == fw::ErrorCode::kBusy) {  // "not now": its holes are requested again
+          in_flight.erase(id);
+          ++ranges_refused;
+          window = std::max(1, static_cast<int>(in_flight.size()));
+          return;
+        }
         failure = ClientError{ClientError::Kind::kModule, error.code,
                               fmt::format("{}: reading '{}' refused: {}", client.port(),
                                           info.name.view(), fw::to_string(error.code))};
@@ -213,7 +244,7 @@ Result<DownloadReport> fetch_recording(ModuleClient& client, const fw::Recording
   int idle_rounds = 0;
   while (!state.complete() && !failure) {
     const std::uint32_t max_units = block_size / kUnit * options.blocks_per_request;
-    while (static_cast<int>(in_flight.size()) < options.window) {
+    while (static_cast<int>(in_flight.size()) < window) {
       auto hole = next_hole(max_units);
       if (!hole) break;
       fw::ReadBlockRequest request;
@@ -230,17 +261,22 @@ Result<DownloadReport> fetch_recording(ModuleClient& client, const fw::Recording
     if (in_flight.empty()) break;
     auto earliest_idle = RigClock::time_point::max();
     for (const auto& [id, r] : in_flight) {
-      earliest_idle = std::min(earliest_idle, r.last_activity + options.idle_timeout);
+      earliest_idle = std::min(earliest_idle, r.last_activity + idle_timeout());
     }
     activity = false;
     const std::uint64_t finished_before = ranges_finished;
-    loop.run_until([&] { return ranges_finished > finished_before || failure.has_value(); },
-                   earliest_idle);
+    const std::uint64_t refused_before = ranges_refused;
+    loop.run_until(
+        [&] {
+          return ranges_finished > finished_before || ranges_refused > refused_before ||
+                 failure.has_value();
+        },
+        earliest_idle);
     // Ranges that went quiet: forget them; their holes are requested again.
     const auto now = RigClock::now();
     bool lossy = false;
     for (auto it = in_flight.begin(); it != in_flight.end();) {
-      if (it->second.last_activity + options.idle_timeout <= now) {
+      if (it->second.last_activity + idle_timeout() <= now) {
         const std::uint32_t wanted = (it->second.end_unit - it->second.first_unit) * kUnit;
         if (it->second.bytes_got < wanted / 2) lossy = true;
         it = in_flight.erase(it);
@@ -252,7 +288,9 @@ Result<DownloadReport> fetch_recording(ModuleClient& client, const fw::Recording
       block_size = static_cast<std::uint16_t>(block_size / 2 / kUnit * kUnit);
     }
     // Only data counts as progress: ranges dropped above for going quiet do not.
-    idle_rounds = activity || ranges_finished > finished_before ? 0 : idle_rounds + 1;
+    idle_rounds = activity || ranges_finished > finished_before || ranges_refused > refused_before
+                      ? 0
+                      : idle_rounds + 1;
     if (idle_rounds > options.max_idle_rounds) {
       failure =
           ClientError{client.link_failed() ? ClientError::Kind::kLink : ClientError::Kind::kTimeout,

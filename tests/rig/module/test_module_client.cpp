@@ -183,3 +183,26 @@ TEST(ModuleClient, NewerProtocolVersionGivesAClearError) {
 
 }  // namespace
 }  // namespace imurig::rig::module
+
+namespace imurig::rig::module {
+namespace {
+
+TEST(ModuleClient, DownloadOverA115200BaudLineRunsNearTheLineRate) {
+  PipeConfig paced;
+  paced.baud = 115200.0;
+  testing::ModuleTestRig rig("client_paced", paced);
+  rig.record("slow", 60.0);
+  const auto info = rig.info("slow");
+  auto id = rig.client->identify();
+  ASSERT_TRUE(id) << id.error().message;
+  DownloadState state;
+  auto report = fetch_recording(*rig.client, info, state);
+  ASSERT_TRUE(report) << report.error().message;
+  EXPECT_EQ(fw::crc32(state.data), info.crc32);
+  // 8N1: 10 bits a byte. Within 5 % of the line-rate limit of the file's bytes alone.
+  const double limit_s = static_cast<double>(info.size_bytes) * 10.0 / 115200.0;
+  EXPECT_LE(report.value().seconds, 1.05 * limit_s) << "limit " << limit_s << " s";
+}
+
+}  // namespace
+}  // namespace imurig::rig::module
