@@ -244,7 +244,6 @@ class Module {
   std::uint32_t last_sync_tick_ = 0;
   bool stop_pending_ = false;  // a Stop request waits for the file to close
   std::uint16_t stop_request_id_ = 0;
-  bool rec_aborted_ = false;
   rec::WriterStats final_stats_{};     // of the last closed recording
   std::uint32_t missed_at_start_ = 0;  // sampler counters when the recording started
   std::uint32_t failed_at_start_ = 0;
