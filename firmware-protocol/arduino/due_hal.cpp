@@ -11,8 +11,8 @@ constexpr std::uint8_t kBnoAddress = bno055::kI2cAddress;
 char g_name[hal::kMaxFileNameLength + 1];
 
 const char* c_name(std::string_view name) {
-  const std::size_t n = name.size() < hal::kMaxFileNameLength ? name.size()
-                                                               : hal::kMaxFileNameLength;
+  const std::size_t n =
+      name.size() < hal::kMaxFileNameLength ? name.size() : hal::kMaxFileNameLength;
   for (std::size_t i = 0; i < n; ++i) g_name[i] = name[i];
   g_name[n] = '\0';
   return g_name;
@@ -32,8 +32,8 @@ void DueSampleTimer::begin() {
   pmc_set_writeprotect(false);
   pmc_enable_periph_clk(ID_TC0);
   // Waveform mode, stop the counter at RC compare (one-shot), count MCK/2.
-  TC_Configure(TC0, 0, TC_CMR_WAVE | TC_CMR_WAVSEL_UP_RC | TC_CMR_CPCSTOP |
-                           TC_CMR_TCCLKS_TIMER_CLOCK1);
+  TC_Configure(TC0, 0,
+               TC_CMR_WAVE | TC_CMR_WAVSEL_UP_RC | TC_CMR_CPCSTOP | TC_CMR_TCCLKS_TIMER_CLOCK1);
   TC0->TC_CHANNEL[0].TC_IER = TC_IER_CPCS;
   NVIC_SetPriority(TC0_IRQn, 1);  // above the SD (polled SPI) and the main loop
   NVIC_EnableIRQ(TC0_IRQn);
@@ -99,8 +99,8 @@ std::uint64_t DueStorage::free_bytes() {
   hal::FileName name;
   std::uint32_t size = 0;
   for (std::uint16_t i = 0; list(i, name, size) == hal::Status::kOk; ++i) {
-    used += (static_cast<std::uint64_t>(size) + cluster_bytes_ - 1) / cluster_bytes_ *
-            cluster_bytes_;
+    used +=
+        (static_cast<std::uint64_t>(size) + cluster_bytes_ - 1) / cluster_bytes_ * cluster_bytes_;
   }
   return used >= capacity_ ? 0 : capacity_ - used;
 }
@@ -216,8 +216,8 @@ __attribute__((section(".ramfunc"), noinline)) static void read_uid_words(std::u
   EFC0->EEFC_FCR = EEFC_FCR_FKEY(0x5A) | EEFC_FCR_FCMD(0x0E);  // STUI
   while ((EFC0->EEFC_FSR & EEFC_FSR_FRDY) == EEFC_FSR_FRDY) {
   }
-  const volatile std::uint32_t* flash = reinterpret_cast<const volatile std::uint32_t*>(
-      IFLASH0_ADDR);
+  const volatile std::uint32_t* flash =
+      reinterpret_cast<const volatile std::uint32_t*>(IFLASH0_ADDR);
   for (int i = 0; i < 4; ++i) out[i] = flash[i];
   EFC0->EEFC_FCR = EEFC_FCR_FKEY(0x5A) | EEFC_FCR_FCMD(0x0F);  // SPUI
   while ((EFC0->EEFC_FSR & EEFC_FSR_FRDY) != EEFC_FSR_FRDY) {

@@ -16,8 +16,7 @@ constexpr bool reached(std::uint32_t now, std::uint32_t tick) {
 }
 
 rec::Triad triad_at(const std::uint8_t* p) {
-  return {bno055::le_int16(p[0], p[1]), bno055::le_int16(p[2], p[3]),
-          bno055::le_int16(p[4], p[5])};
+  return {bno055::le_int16(p[0], p[1]), bno055::le_int16(p[2], p[3]), bno055::le_int16(p[4], p[5])};
 }
 
 }  // namespace

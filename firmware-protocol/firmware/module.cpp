@@ -21,12 +21,11 @@ constexpr std::uint32_t kSensorCheckPeriodUs = 1'000'000;
 
 /// Records bytes per second of a configuration, with the block overhead (512 / 492).
 std::uint64_t recording_bytes(const SensorConfig& c, std::uint32_t duration_ms) {
-  const std::uint64_t imu = (rec::kRecordHeaderSize + rec::kImuPayloadSize) * 1'000'000ull /
-                            c.imu_period_us;
-  const std::uint64_t mag = c.mag_period_us == 0
-                                ? 0
-                                : (rec::kRecordHeaderSize + rec::kMagPayloadSize) *
-                                      1'000'000ull / c.mag_period_us;
+  const std::uint64_t imu =
+      (rec::kRecordHeaderSize + rec::kImuPayloadSize) * 1'000'000ull / c.imu_period_us;
+  const std::uint64_t mag = c.mag_period_us == 0 ? 0
+                                                 : (rec::kRecordHeaderSize + rec::kMagPayloadSize) *
+                                                       1'000'000ull / c.mag_period_us;
   const std::uint64_t temp = c.temp_period_us == 0
                                  ? 0
                                  : (rec::kRecordHeaderSize + rec::kTemperaturePayloadSize) *
@@ -115,11 +114,10 @@ PollHint Module::hint() {
   PollHint h;
   const bool rec_busy = rec_phase_ == RecPhase::kFinishing || rec_phase_ == RecPhase::kClosing ||
                         rec_phase_ == RecPhase::kWritingInfo;
-  h.more_work = writer_.queued_blocks() > 0 || rec_busy ||
-                storage_phase_ == StoragePhase::kScanning ||
-                storage_phase_ == StoragePhase::kRecovering || rx_pos_ < rx_len_ ||
-                job_count_ > 0 || tx_used_ > 0 || (rec_phase_ == RecPhase::kRecording &&
-                                                    sampler_.recording_ended());
+  h.more_work =
+      writer_.queued_blocks() > 0 || rec_busy || storage_phase_ == StoragePhase::kScanning ||
+      storage_phase_ == StoragePhase::kRecovering || rx_pos_ < rx_len_ || job_count_ > 0 ||
+      tx_used_ > 0 || (rec_phase_ == RecPhase::kRecording && sampler_.recording_ended());
   const std::uint32_t now = hal_.clock.now_us();
   auto wake = [&h, now](std::uint32_t t) {
     if (!h.has_wake || static_cast<std::int32_t>(t - h.wake_tick) < 0) {
@@ -254,8 +252,7 @@ void Module::step_scan() {
   // loss right after its creation) holds no data and is left alone.
   std::size_t got = 0;
   const auto head = std::span(block_).first(rec::kBlockSize);
-  if (hal_.storage.read(name.view(), 0, head, got) != hal::Status::kOk ||
-      got < rec::kBlockSize) {
+  if (hal_.storage.read(name.view(), 0, head, got) != hal::Status::kOk || got < rec::kBlockSize) {
     return;
   }
   rec::BlockInfo info;
@@ -350,8 +347,8 @@ bool Module::write_info(const StoredRecording& entry) {
     ++storage_errors_;
     return false;
   }
-  const bool ok = hal_.storage.append(std::span<const std::uint8_t>(bytes).first(n)) ==
-                  hal::Status::kOk;
+  const bool ok =
+      hal_.storage.append(std::span<const std::uint8_t>(bytes).first(n)) == hal::Status::kOk;
   const bool closed = hal_.storage.close() == hal::Status::kOk;
   if (!ok || !closed) ++storage_errors_;
   return ok && closed;
@@ -550,8 +547,8 @@ void Module::step_link(bool force) {
     if (job_count_ > 0) {
       const ReadJob& j = jobs_[0];
       const std::uint32_t left = j.end - j.pos;
-      const std::size_t next = max_encoded_frame_size(
-          kBlockResponseHeaderSize + (left < j.block_size ? left : j.block_size));
+      const std::size_t next = max_encoded_frame_size(kBlockResponseHeaderSize +
+                                                      (left < j.block_size ? left : j.block_size));
       if (kTxBufferSize - tx_used_ >= next) return;
     }
     if (!fits(options_.budget_link_write_us)) return;
@@ -586,8 +583,8 @@ void Module::cache(MessageType request, std::uint16_t id, std::size_t frame_size
   // The answer of a state-changing request, success or error, is what a retry with the same id
   // gets again (PROTOCOL.md §4.2); id 0 is never cached. The frame is the last one in tx_.
   if (frame_size == 0 || id == 0 || !is_state_changing(request)) return;
-  cache_.store(request, id, std::span<const std::uint8_t>(tx_).subspan(tx_used_ - frame_size,
-                                                                        frame_size));
+  cache_.store(request, id,
+               std::span<const std::uint8_t>(tx_).subspan(tx_used_ - frame_size, frame_size));
 }
 
 template <class M>
@@ -787,9 +784,9 @@ void Module::handle(const StartRecordingRequest& m, std::uint16_t id) {
   if (st != hal::Status::kOk) {
     ++storage_errors_;
     if (st == hal::Status::kNoSpace) storage_full_ = true;
-    return send_error(st == hal::Status::kNoSpace ? ErrorCode::kStorageFull
-                                                  : ErrorCode::kStorageError,
-                      kType, id, static_cast<std::uint32_t>(st));
+    return send_error(
+        st == hal::Status::kNoSpace ? ErrorCode::kStorageFull : ErrorCode::kStorageError, kType, id,
+        static_cast<std::uint32_t>(st));
   }
   StoredRecording* entry = table_.add(number, m.name);
   rec_index_ = static_cast<int>(table_.size()) - 1;
@@ -880,15 +877,16 @@ StatusResponse Module::status() {
     const std::uint64_t now = s.module_time_us;
     s.elapsed_ms =
         now > rec_start_us_ ? static_cast<std::uint32_t>((now - rec_start_us_) / 1000) : 0;
-    sampler_drops = sampler_.counters().missed_slots.load(std::memory_order_relaxed) -
-                    missed_at_start_;
+    sampler_drops =
+        sampler_.counters().missed_slots.load(std::memory_order_relaxed) - missed_at_start_;
   } else {
     s.elapsed_ms = frozen_elapsed_ms_;
   }
   s.imu_samples = w.imu_records;
   s.mag_samples = w.mag_records;
   s.bytes_written = rec_phase_ == RecPhase::kIdle ? w.file_size : stored_bytes_;
-  s.dropped_samples = w.dropped_imu + w.dropped_mag + sampler_drops;  // storage or the sampler lagged
+  s.dropped_samples =
+      w.dropped_imu + w.dropped_mag + sampler_drops;  // storage or the sampler lagged
   s.sensor_errors =
       sensor_errors_ + sampler_.counters().sensor_errors.load(std::memory_order_relaxed);
   s.storage_errors = storage_errors_;
@@ -910,9 +908,8 @@ void Module::handle(const ListRecordingsRequest& m, std::uint16_t id) {
   r.total = static_cast<std::uint16_t>(table_.size());
   r.first_index = m.first_index;
   for (std::size_t i = m.first_index; i < table_.size() && r.count < kMaxListEntries; ++i) {
-    r.entries[r.count++] = recording() && static_cast<int>(i) == rec_index_
-                               ? active_info()
-                               : table_.at(i).info;
+    r.entries[r.count++] =
+        recording() && static_cast<int>(i) == rec_index_ ? active_info() : table_.at(i).info;
   }
   send(r, id);
 }
@@ -1054,9 +1051,8 @@ void Module::handle(const StreamStartRequest& m, std::uint16_t id) {
   sampler_unlock();
   stream_request_id_ = id;
   stream_sequence_ = 0;
-  stream_end_us_ = m.duration_ms == 0
-                       ? 0
-                       : now_us64() + static_cast<std::uint64_t>(m.duration_ms) * 1000;
+  stream_end_us_ =
+      m.duration_ms == 0 ? 0 : now_us64() + static_cast<std::uint64_t>(m.duration_ms) * 1000;
   stream_last_flush_ = hal_.clock.now_us();
   respond(StreamStartResponse{m.decimation, m.duration_ms}, id, kType);
 }

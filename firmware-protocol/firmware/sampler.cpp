@@ -40,8 +40,7 @@ void Sampler::stop() {
   hal_.timer.disarm();
 }
 
-void Sampler::attach_recording(rec::RecordingWriter* writer, bool has_end,
-                               std::uint32_t end_tick) {
+void Sampler::attach_recording(rec::RecordingWriter* writer, bool has_end, std::uint32_t end_tick) {
   writer_ = writer;
   has_end_ = has_end;
   end_tick_ = end_tick;
@@ -88,8 +87,8 @@ void Sampler::on_failure() {
 void Sampler::on_success(std::uint32_t tick) {
   counters_.consecutive_failures.store(0, std::memory_order_relaxed);
   if (pending_read_errors_ > 0 && writer_ != nullptr) {
-    if (writer_->add(rec::EventRecord{tick, rec::EventKind::kSensorReadError,
-                                      pending_read_errors_})) {
+    if (writer_->add(
+            rec::EventRecord{tick, rec::EventKind::kSensorReadError, pending_read_errors_})) {
       pending_read_errors_ = 0;
     }
   }

@@ -32,9 +32,9 @@ inline constexpr std::uint32_t kSensorFailureThreshold = 10;
 struct SamplerCounters {
   std::atomic<std::uint32_t> imu_samples{0};
   std::atomic<std::uint32_t> mag_reads{0};
-  std::atomic<std::uint32_t> missed_slots{0};         // IMU slots skipped (came too late)
-  std::atomic<std::uint32_t> failed_imu_reads{0};     // IMU slots lost to failed transfers
-  std::atomic<std::uint32_t> sensor_errors{0};        // failed transfers of any kind
+  std::atomic<std::uint32_t> missed_slots{0};      // IMU slots skipped (came too late)
+  std::atomic<std::uint32_t> failed_imu_reads{0};  // IMU slots lost to failed transfers
+  std::atomic<std::uint32_t> sensor_errors{0};     // failed transfers of any kind
   std::atomic<std::uint32_t> consecutive_failures{0};
 };
 
@@ -75,8 +75,7 @@ class Sampler {
   const SamplerCounters& counters() const { return counters_; }
   StreamRing& stream_ring() { return ring_; }
   bool sensor_responding() const {
-    return counters_.consecutive_failures.load(std::memory_order_relaxed) <
-           kSensorFailureThreshold;
+    return counters_.consecutive_failures.load(std::memory_order_relaxed) < kSensorFailureThreshold;
   }
 
  private:

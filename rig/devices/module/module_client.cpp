@@ -1,20 +1,26 @@
 #include "rig/devices/module/module_client.hpp"
 
+#include <fmt/format.h>
 #include <algorithm>
 #include <cmath>
-#include <fmt/format.h>
 #include <numeric>
 
 namespace imurig::rig::module {
 
 std::string_view to_string(ClientError::Kind kind) {
   switch (kind) {
-    case ClientError::Kind::kTimeout: return "timeout";
-    case ClientError::Kind::kModule: return "module error";
-    case ClientError::Kind::kLink: return "link error";
-    case ClientError::Kind::kProtocol: return "protocol error";
-    case ClientError::Kind::kVerification: return "verification failed";
-    case ClientError::Kind::kRefused: return "refused";
+    case ClientError::Kind::kTimeout:
+      return "timeout";
+    case ClientError::Kind::kModule:
+      return "module error";
+    case ClientError::Kind::kLink:
+      return "link error";
+    case ClientError::Kind::kProtocol:
+      return "protocol error";
+    case ClientError::Kind::kVerification:
+      return "verification failed";
+    case ClientError::Kind::kRefused:
+      return "refused";
   }
   return "error";
 }
@@ -32,8 +38,8 @@ ClockFit fit_clock(std::span<const TimeSyncExchange> exchanges) {
             [&](const auto& a, const auto& b) { return rtt_us(a) < rtt_us(b); });
   fit.min_round_trip_us = rtt_us(sorted.front());
   // Keep the faster half (at least two): their midpoints carry the least queueing delay.
-  const std::size_t keep = std::max<std::size_t>(std::min<std::size_t>(2, sorted.size()),
-                                                 (sorted.size() + 1) / 2);
+  const std::size_t keep =
+      std::max<std::size_t>(std::min<std::size_t>(2, sorted.size()), (sorted.size() + 1) / 2);
   sorted.resize(keep);
   std::vector<double> x, y;  // host µs at the midpoint, module µs at the midpoint
   for (const auto& e : sorted) {
@@ -78,7 +84,8 @@ ModuleClient::~ModuleClient() {
 }
 
 std::uint16_t ModuleClient::next_request_id() {
-  last_request_id_ = static_cast<std::uint16_t>(last_request_id_ == 65535 ? 1 : last_request_id_ + 1);
+  last_request_id_ =
+      static_cast<std::uint16_t>(last_request_id_ == 65535 ? 1 : last_request_id_ + 1);
   return last_request_id_;
 }
 
@@ -139,8 +146,11 @@ void ModuleClient::on_bytes(std::size_t n) {
     const auto result = decoder_->feed(bytes);
     bytes = bytes.subspan(result.consumed);
     switch (result.status) {
-      case fw::FrameStatus::kNeedMore: break;
-      case fw::FrameStatus::kFrame: on_frame(decoder_->frame()); break;
+      case fw::FrameStatus::kNeedMore:
+        break;
+      case fw::FrameStatus::kFrame:
+        on_frame(decoder_->frame());
+        break;
       case fw::FrameStatus::kUnsupportedVersion:
         // Only an ErrorResponse has a layout we can read in another version (PROTOCOL.md §6).
         if (decoder_->frame().header.type == fw::MessageType::kErrorResponse) {
@@ -150,7 +160,9 @@ void ModuleClient::on_bytes(std::size_t n) {
           answers_[decoder_->frame().header.request_id] = {decoder_->frame().header, {}};
         }
         break;
-      default: ++stats_.frames_rejected; break;
+      default:
+        ++stats_.frames_rejected;
+        break;
     }
   }
 }
@@ -222,8 +234,8 @@ Result<Resp> ModuleClient::transact(const Req& request, int* attempts_used) {
   std::vector<std::uint8_t> frame(fw::max_encoded_frame_size(Req::kMaxPayloadSize));
   const std::size_t size = fw::encode_message(request, id, frame);
   if (size == 0) {
-    throw std::invalid_argument(
-        fmt::format("{}: {} request does not encode (invalid field)", port(), fw::to_string(Req::kType)));
+    throw std::invalid_argument(fmt::format("{}: {} request does not encode (invalid field)",
+                                            port(), fw::to_string(Req::kType)));
   }
   frame.resize(size);
   awaited_id_ = id;
@@ -245,23 +257,24 @@ Result<Resp> ModuleClient::transact(const Req& request, int* attempts_used) {
       Resp response;
       const auto status = fw::decode_payload(answer.payload, response);
       if (status == fw::DecodeStatus::kOk) return response;
-      return ClientError{ClientError::Kind::kProtocol, fw::ErrorCode::kNone,
-                         fmt::format("{}: malformed {} response", port(), fw::to_string(Resp::kType))};
+      return ClientError{
+          ClientError::Kind::kProtocol, fw::ErrorCode::kNone,
+          fmt::format("{}: malformed {} response", port(), fw::to_string(Resp::kType))};
     }
     return error_from(answer, Req::kType);
   }
   awaited_id_ = 0;
   if (link_error_) {
     return ClientError{ClientError::Kind::kLink, fw::ErrorCode::kNone,
-                       fmt::format("{}: link failed during {}: {}", port(), fw::to_string(Req::kType),
-                                   link_error_->message())};
+                       fmt::format("{}: link failed during {}: {}", port(),
+                                   fw::to_string(Req::kType), link_error_->message())};
   }
-  return ClientError{ClientError::Kind::kTimeout, fw::ErrorCode::kNone,
-                     fmt::format("{}: no answer to {} after {} attempts of {} ms", port(),
-                                 fw::to_string(Req::kType), options_.max_retries + 1,
-                                 std::chrono::duration_cast<std::chrono::milliseconds>(
-                                     options_.answer_timeout)
-                                     .count())};
+  return ClientError{
+      ClientError::Kind::kTimeout, fw::ErrorCode::kNone,
+      fmt::format(
+          "{}: no answer to {} after {} attempts of {} ms", port(), fw::to_string(Req::kType),
+          options_.max_retries + 1,
+          std::chrono::duration_cast<std::chrono::milliseconds>(options_.answer_timeout).count())};
 }
 
 Result<fw::IdentifyResponse> ModuleClient::identify() {
@@ -322,9 +335,10 @@ Result<ClockFit> ModuleClient::sync_clock(int count, std::vector<TimeSyncExchang
 Result<fw::StartRecordingResponse> ModuleClient::start_recording(const std::string& name,
                                                                  std::uint32_t duration_ms) {
   if (!fw::is_valid_recording_name(name)) {
-    throw std::invalid_argument(fmt::format(
-        "recording name '{}' is invalid: 1–31 characters of A-Z a-z 0-9 . _ -, not starting with '.'",
-        name));
+    throw std::invalid_argument(
+        fmt::format("recording name '{}' is invalid: 1–31 characters of A-Z a-z 0-9 . _ -, not "
+                    "starting with '.'",
+                    name));
   }
   fw::StartRecordingRequest request;
   request.name.assign(name);
@@ -368,7 +382,8 @@ Result<std::vector<fw::RecordingInfo>> ModuleClient::list_recordings() {
 Result<Done> ModuleClient::delete_recording(const std::string& name) {
   fw::DeleteRecordingRequest request;
   if (!request.name.assign(name)) {
-    throw std::invalid_argument(fmt::format("recording name '{}' is longer than 31 characters", name));
+    throw std::invalid_argument(
+        fmt::format("recording name '{}' is longer than 31 characters", name));
   }
   auto r = transact<fw::DeleteRecordingRequest, fw::DeleteRecordingResponse>(request);
   if (!r) return r.error();
@@ -400,7 +415,8 @@ Result<std::uint32_t> ModuleClient::stream(
 
 std::uint16_t ModuleClient::send_read_block(const fw::ReadBlockRequest& request) {
   const std::uint16_t id = next_request_id();
-  std::vector<std::uint8_t> frame(fw::max_encoded_frame_size(fw::ReadBlockRequest::kMaxPayloadSize));
+  std::vector<std::uint8_t> frame(
+      fw::max_encoded_frame_size(fw::ReadBlockRequest::kMaxPayloadSize));
   const std::size_t size = fw::encode_message(request, id, frame);
   if (size == 0) throw std::invalid_argument(port() + ": ReadBlock request does not encode");
   frame.resize(size);

@@ -32,7 +32,7 @@ struct ClientStats {
   std::uint64_t requests_sent = 0;  // first transmissions
   std::uint64_t retries = 0;
   std::uint64_t frames_received = 0;
-  std::uint64_t frames_rejected = 0;  // COBS / CRC / length errors on the link
+  std::uint64_t frames_rejected = 0;    // COBS / CRC / length errors on the link
   std::uint64_t unexpected_frames = 0;  // unknown type or no request waiting for it
   std::uint64_t bytes_sent = 0;
   std::uint64_t bytes_received = 0;
@@ -78,8 +78,9 @@ class ModuleClient {
   Result<Done> delete_recording(const std::string& name);
   // Streams live samples for `duration`; on_records gets each frame's records (recording_format
   // records, iterate with fw::rec::RecordCursor). Returns the number of frames received.
-  Result<std::uint32_t> stream(RigClock::duration duration, std::uint16_t decimation,
-                               const std::function<void(std::span<const std::uint8_t>)>& on_records);
+  Result<std::uint32_t> stream(
+      RigClock::duration duration, std::uint16_t decimation,
+      const std::function<void(std::span<const std::uint8_t>)>& on_records);
 
   // ---- for the download engine -----------------------------------------------------------------
   // Sends a ReadBlock request without waiting; blocks answering it arrive through on_block.

@@ -121,9 +121,8 @@ void SimulatedBno055::fill_data(rig::RigClock::time_point t, std::uint8_t first,
     if ((unit_sel_ & fw::kUnitSelAccMg) != 0) {
       const double limit = acc_range_g(acc_config_) * 1000.0;
       for (auto& v : c) {
-        v = fw::bno055::to_counts(static_cast<double>(v) / fw::bno055::kAccLsbPerMps2 /
-                                      kStandardGravity * 1000.0,
-                                  limit);
+        v = fw::bno055::to_counts(
+            static_cast<double>(v) / fw::bno055::kAccLsbPerMps2 / kStandardGravity * 1000.0, limit);
       }
     }
     store_triad(span_at(reg::kRegAccData), c);
@@ -141,8 +140,7 @@ void SimulatedBno055::fill_data(rig::RigClock::time_point t, std::uint8_t first,
       const double limit = gyr_range_dps(gyr_config0_) * kDegToRad * kGyrLsbPerRps;
       for (auto& v : c) {
         v = fw::bno055::to_counts(
-            static_cast<double>(v) / fw::bno055::kGyrLsbPerDps * kDegToRad * kGyrLsbPerRps,
-            limit);
+            static_cast<double>(v) / fw::bno055::kGyrLsbPerDps * kDegToRad * kGyrLsbPerRps, limit);
       }
     }
     store_triad(span_at(fw::bno055::kRegGyrData), c);
@@ -220,8 +218,8 @@ Status SimulatedBno055::read(std::uint8_t r, std::span<std::uint8_t> out) {
   if (page_ == 0 && !out.empty() && last >= reg::kRegAccData &&
       r < reg::kRegAccData + reg::kAmgBurstSize) {
     const auto first = static_cast<std::uint8_t>(r < reg::kRegAccData ? reg::kRegAccData : r);
-    const auto end = static_cast<std::uint8_t>(
-        last > reg::kRegAccData + 17u ? reg::kRegAccData + 17u : last);
+    const auto end =
+        static_cast<std::uint8_t>(last > reg::kRegAccData + 17u ? reg::kRegAccData + 17u : last);
     fill_data(t, first, end);
   }
   for (std::size_t i = 0; i < out.size(); ++i) {

@@ -33,11 +33,11 @@
 namespace imurig::sim {
 
 struct SimulatedBno055Config {
-  Bno055Config imu;                          // noise model; its ranges and mag ODR are replaced
-                                             // by what the registers say
-  double clock_ppm = 0.0;                    // module clock error (ticks → world time)
+  Bno055Config imu;        // noise model; its ranges and mag ODR are replaced
+                           // by what the registers say
+  double clock_ppm = 0.0;  // module clock error (ticks → world time)
   std::uint64_t seed = 1;
-  std::uint8_t chip_id = 0xA0;               // 0xA0 for a BNO055
+  std::uint8_t chip_id = 0xA0;  // 0xA0 for a BNO055
   std::int8_t temperature_c = 25;
   std::chrono::nanoseconds i2c_byte{22'500};  // 400 kHz
   std::chrono::nanoseconds power_on_reset{650'000'000};
@@ -85,9 +85,9 @@ class SimulatedBno055 final : public fw::hal::RegisterBus {
   std::uint8_t opr_mode_ = 0;
   std::uint8_t pwr_mode_ = 0;
   std::uint8_t unit_sel_ = 0;
-  std::uint8_t acc_config_ = 0x0D;  // datasheet defaults: 4 g, 62.5 Hz
-  std::uint8_t mag_config_ = 0x6D;  // 20 Hz, regular, forced
-  std::uint8_t gyr_config0_ = 0x38;  // 2000 °/s, 32 Hz
+  std::uint8_t acc_config_ = 0x0D;       // datasheet defaults: 4 g, 62.5 Hz
+  std::uint8_t mag_config_ = 0x6D;       // 20 Hz, regular, forced
+  std::uint8_t gyr_config0_ = 0x38;      // 2000 °/s, 32 Hz
   std::array<std::uint8_t, 18> data_{};  // acc ‖ mag ‖ gyr, little endian
   std::optional<Bno055Model> model_;
   std::uint8_t model_acc_config_ = 0xFF;  // register values the model was built with

@@ -83,8 +83,8 @@ Status SimulatedStorage::create(std::string_view name) {
 
 Status SimulatedStorage::append(std::span<const std::uint8_t> data) {
   if (open_name_.empty()) return Status::kIoError;
-  std::chrono::nanoseconds cost = costs_.storage_block_write * static_cast<std::int64_t>(
-                                                                   sectors(data.size()));
+  std::chrono::nanoseconds cost =
+      costs_.storage_block_write * static_cast<std::int64_t>(sectors(data.size()));
   if (injected_spike_.count() > 0) {
     cost += injected_spike_;
     injected_spike_ = std::chrono::nanoseconds(0);

@@ -36,8 +36,7 @@ class SimulatedStorage final : public fw::hal::Storage {
                        std::size_t& got) override;
   fw::hal::Status file_size(std::string_view name, std::uint32_t& size) override;
   fw::hal::Status remove(std::string_view name) override;
-  fw::hal::Status list(std::uint16_t index, fw::hal::FileName& name,
-                       std::uint32_t& size) override;
+  fw::hal::Status list(std::uint16_t index, fw::hal::FileName& name, std::uint32_t& size) override;
 
   /// Power loss: the file open for writing is cut back to its last sync and closed.
   void power_loss();

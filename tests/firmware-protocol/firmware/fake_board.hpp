@@ -59,7 +59,8 @@ struct FakeBno final : hal::RegisterBus {
   hal::Status read(std::uint8_t reg, std::span<std::uint8_t> out) override {
     if (!answers()) return hal::Status::kNack;
     log.push_back({false, page, reg, {}, clock.now});
-    for (std::size_t i = 0; i < out.size(); ++i) out[i] = regs()[static_cast<std::uint8_t>(reg + i)];
+    for (std::size_t i = 0; i < out.size(); ++i)
+      out[i] = regs()[static_cast<std::uint8_t>(reg + i)];
     log.back().bytes.assign(out.begin(), out.end());
     if (page == 0 && reg <= bno055reg::kRegMagData && reg + out.size() > bno055reg::kRegMagData) {
       ++mag_reads;

@@ -88,8 +88,8 @@ TEST(ModuleClient, TenMinuteDownloadSurvivesCorruptionAndDrops) {
   auto report = fetch_recording(*rig.client, info, state);
   ASSERT_TRUE(report) << report.error().message;
   EXPECT_EQ(state.data, testing::read_bytes(rig.module_file("long")));
-  const std::uint64_t blocks = (info.size_bytes + report.value().final_block_size - 1) /
-                               report.value().final_block_size;
+  const std::uint64_t blocks =
+      (info.size_bytes + report.value().final_block_size - 1) / report.value().final_block_size;
   EXPECT_LE(report.value().requests, 5 * blocks);
   EXPECT_LT(report.value().final_block_size, 4096);  // it adapted to the noisy line
 }

@@ -207,29 +207,29 @@ class ModuleTestLink {
 
  private:
   void read() {
-    host_->async_read_some(buf_, [this, weak = std::weak_ptr<int>(alive_)](
-                                     const std::error_code& ec, std::size_t n) {
-      if (weak.expired()) return;
-      if (ec) {
-        if (!host_->is_open()) return;
-        retry_ = std::make_unique<rig::Timer>(loop_);
-        retry_->expires_after(5ms);
-        retry_->async_wait([this, weak](const boost::system::error_code& e) {
-          if (!e && !weak.expired()) read();
+    host_->async_read_some(
+        buf_, [this, weak = std::weak_ptr<int>(alive_)](const std::error_code& ec, std::size_t n) {
+          if (weak.expired()) return;
+          if (ec) {
+            if (!host_->is_open()) return;
+            retry_ = std::make_unique<rig::Timer>(loop_);
+            retry_->expires_after(5ms);
+            retry_->async_wait([this, weak](const boost::system::error_code& e) {
+              if (!e && !weak.expired()) read();
+            });
+            return;
+          }
+          std::span<const std::uint8_t> bytes(buf_.data(), n);
+          while (!bytes.empty()) {
+            const auto r = decoder_->feed(bytes);
+            bytes = bytes.subspan(r.consumed);
+            if (r.status == fw::FrameStatus::kFrame) {
+              const fw::FrameView& v = decoder_->frame();
+              frames_.push_back(RxFrame{v.header, {v.payload.begin(), v.payload.end()}});
+            }
+          }
+          read();
         });
-        return;
-      }
-      std::span<const std::uint8_t> bytes(buf_.data(), n);
-      while (!bytes.empty()) {
-        const auto r = decoder_->feed(bytes);
-        bytes = bytes.subspan(r.consumed);
-        if (r.status == fw::FrameStatus::kFrame) {
-          const fw::FrameView& v = decoder_->frame();
-          frames_.push_back(RxFrame{v.header, {v.payload.begin(), v.payload.end()}});
-        }
-      }
-      read();
-    });
   }
 
   rig::EventLoop& loop_;

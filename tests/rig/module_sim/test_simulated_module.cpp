@@ -77,8 +77,8 @@ class SimulatedModuleTest : public ::testing::Test {
   }
 
   std::vector<std::uint8_t> pull(const fw::RecordingInfo& info, std::uint16_t block = 4096) {
-    std::vector<std::uint8_t> file = link_->download(std::string(info.name.view()),
-                                                     info.size_bytes, block);
+    std::vector<std::uint8_t> file =
+        link_->download(std::string(info.name.view()), info.size_bytes, block);
     EXPECT_EQ(file.size(), info.size_bytes);
     EXPECT_EQ(crc_of(file), info.crc32);
     return file;
@@ -149,8 +149,7 @@ TEST_F(SimulatedModuleTest, BootsProbesAndConfiguresTheChipThroughItsRegisters) 
 
 TEST_F(SimulatedModuleTest, GyroRangeRegisterTakesEffect) {
   // The table turns at 720 °/s from t = 0: beyond ±500 °/s (8000 counts), within ±1000 °/s.
-  const ScriptedProfile spin({ProfilePhase::rotate_for(720.0 * kDegToRad, 100.0)},
-                             1e6 * kDegToRad);
+  const ScriptedProfile spin({ProfilePhase::rotate_for(720.0 * kDegToRad, 100.0)}, 1e6 * kDegToRad);
   SimulatedModuleConfig c = config();
   c.table = &spin;
   boot(c);
