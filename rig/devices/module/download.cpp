@@ -136,7 +136,7 @@ Result<DownloadReport> fetch_recording(ModuleClient& client, const fw::Recording
                                           10 * options.idle_timeout);
   };
   std::uint64_t present = report.bytes_resumed;
-  auto last_progress = RigClock::time_point::min();
+  auto last_progress = started - std::chrono::hours(1);  // not min(): now - min() overflows
   std::uint64_t last_progress_bytes = 0;
 
   // At most every 100 ms of rig time or every 1 % of the file, whichever comes first (a fast
