@@ -7,5 +7,5 @@ if(NOT IMURIG_DB_SOURCES)
 endif()
 add_library(imurig_db STATIC ${IMURIG_DB_SOURCES})
 target_include_directories(imurig_db PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(imurig_db PUBLIC imurig_estimators SQLite::SQLite3 fmt::fmt
+target_link_libraries(imurig_db PUBLIC imurig_estimators imurig_firmware_protocol SQLite::SQLite3 fmt::fmt
   nlohmann_json::nlohmann_json PRIVATE imurig_warnings)

@@ -9,7 +9,10 @@ target_link_libraries(imurig_rig PUBLIC imurig_estimators imurig_firmware_protoc
   nlohmann_json::nlohmann_json fmt::fmt yaml-cpp Boost::boost Threads::Threads
   PkgConfig::libserialport PRIVATE imurig_warnings)
 # Asio: no deprecated interfaces; std::error_code-compatible errors.
-target_compile_definitions(imurig_rig PUBLIC BOOST_ASIO_NO_DEPRECATED)
+# BOOST_ASIO_DISABLE_TIMERFD: the epoll reactor then waits with epoll's own timeout instead of
+# re-arming a timerfd on every timer change, one system call less per timer (simulated runs arm
+# thousands per second of rig time).
+target_compile_definitions(imurig_rig PUBLIC BOOST_ASIO_NO_DEPRECATED BOOST_ASIO_DISABLE_TIMERFD)
 
 file(GLOB_RECURSE IMURIG_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 add_executable(rig ${IMURIG_CLI_SOURCES})
