@@ -2,17 +2,22 @@
 // (issue 5, item 3; design.md §3, "Time in simulation"). It prints one line per device,
 //
 //   turntable serial:///dev/pts/7?baud=115200
+//   module serial:///dev/pts/8?baud=115200
 //
-// then `ready`, and serves until SIGINT/SIGTERM or --duration, so the real driver can be pointed
-// at it with a serial URL exactly as at the lab bench: `rig table --port serial:///dev/pts/7 ...`.
+// then `ready`, and serves until SIGINT/SIGTERM or --duration, so the real drivers can be pointed
+// at it with serial URLs exactly as at the lab bench: `rig table --port serial:///dev/pts/7 ...`,
+// `rig module --port serial:///dev/pts/8 ...`.
 // Fault times (--stall-at-s, --overheat, --low-voltage) are seconds of the simulation's clock,
 // which starts at zero when the process starts and runs --time-scale times faster than the wall.
 //
-// The simulated module joins this process when its simulator lands; today the rig is the
-// turntable alone.
+// One clock, one world: the module's simulated BNO055 senses the stage's own trajectory
+// (ZaberStageSim is the TableAngleSource), so a recording made while `rig table` turns the stage
+// sees exactly that rotation. The module's SD card is a directory (--sd-dir) that outlives the
+// process.
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -26,6 +31,7 @@
 #include "rig/cli/commands.hpp"
 #include "rig/devices/turntable/zaber_driver.hpp"
 #include "rig/sim/line_noise_stream.hpp"
+#include "rig/sim/module/simulated_module.hpp"
 #include "rig/sim/zaber_stage_sim.hpp"
 #include "rig/transport/event_loop.hpp"
 #include "rig/transport/pty_pair.hpp"
@@ -50,6 +56,9 @@ struct SimOptions {
   double bad_checksum_rate = 0.0;
   double garble_rate = 0.0;
   double drop_byte_rate = 0.0;
+  bool no_module = false;
+  std::string sd_dir;  // empty: <temp>/imurig-sim-sd
+  double clock_ppm = 0.0;
 };
 
 std::optional<sim::FaultWindow> window(const std::vector<double>& v, const char* option) {
@@ -115,14 +124,45 @@ void run_sim(const SimOptions& o) {
                                                                   o.seed ^ 0x9E3779B97F4A7C15ULL),
                            config);
 
+  // The module on its own pty, its line noise on its own seed stream.
+  std::optional<rig::PtyPair> module_pty;
+  std::unique_ptr<sim::SimulatedModule> module;
+  std::filesystem::path sd_dir;
+  if (!o.no_module) {
+    module_pty.emplace(loop);
+    sim::SimulatedModuleConfig mc;
+    mc.table = &stage;
+    mc.seed = o.seed;
+    mc.clock_ppm = o.clock_ppm;
+    sd_dir = o.sd_dir.empty() ? std::filesystem::temp_directory_path() / "imurig-sim-sd"
+                              : std::filesystem::path(o.sd_dir);
+    mc.storage_dir = sd_dir;
+    module = std::make_unique<sim::SimulatedModule>(
+        loop,
+        std::make_unique<sim::LineNoiseStream>(module_pty->master(), noise, noise,
+                                               o.seed ^ 0xD1B54A32D192ED03ULL),
+        mc);
+    module->start();
+    // `ready` means ready: the firmware first boots (BNO055 power-on reset and configuration, card
+    // scan) and answers `busy` until then, as a board that was just plugged in.
+    if (!loop.run_until([&] { return module->ready(); },
+                        rig::RigClock::now() + std::chrono::seconds(10))) {
+      throw std::runtime_error("rig sim: the simulated module did not finish booting in 10 s");
+    }
+  }
+
   std::atomic<bool> stop{false};
   boost::asio::signal_set signals(loop.context(), SIGINT, SIGTERM);
   signals.async_wait([&](const boost::system::error_code& ec, int) {
     if (!ec) stop = true;
   });
 
-  std::cout << "turntable serial://" << table_pty.slave_path() << "?baud=115200\n"
-            << fmt::format("time scale {} (simulated seconds per wall second), seed {}\n",
+  std::cout << "turntable serial://" << table_pty.slave_path() << "?baud=115200\n";
+  if (module_pty) {
+    std::cout << "module serial://" << module_pty->slave_path() << "?baud=115200\n"
+              << "module storage " << sd_dir.string() << "\n";
+  }
+  std::cout << fmt::format("time scale {} (simulated seconds per wall second), seed {}\n",
                            o.time_scale, o.seed)
             << "ready" << std::endl;
 
@@ -146,8 +186,8 @@ void add_sim_command(CLI::App& app) {
   auto o = std::make_shared<SimOptions>();
   CLI::App* cmd = app.add_subcommand(
       "sim",
-      "Run a simulated rig (Zaber turntable) on pseudo-terminals, on scaled wall time; prints "
-      "the serial URLs to point drivers at");
+      "Run a simulated rig (Zaber turntable and IMU module) on pseudo-terminals, on scaled wall "
+      "time; prints the serial URLs to point drivers at");
   cmd->add_option("--time-scale", o->time_scale, "Simulated seconds per wall second")
       ->capture_default_str();
   cmd->add_option("--seed", o->seed, "Seed of every fault's random source")->capture_default_str();
@@ -180,6 +220,12 @@ void add_sim_command(CLI::App& app) {
   cmd->add_option("--garble-rate", o->garble_rate, "Probability per byte of corruption")
       ->capture_default_str();
   cmd->add_option("--drop-byte-rate", o->drop_byte_rate, "Probability per byte of losing it")
+      ->capture_default_str();
+  cmd->add_flag("--no-module", o->no_module, "Simulate the turntable alone");
+  cmd->add_option("--sd-dir", o->sd_dir,
+                  "The simulated module's SD card (a directory; default <temp>/imurig-sim-sd)");
+  cmd->add_option("--clock-ppm", o->clock_ppm,
+                  "The module's clock error against the rig clock, ppm")
       ->capture_default_str();
   cmd->callback([o] { run_sim(*o); });
 }

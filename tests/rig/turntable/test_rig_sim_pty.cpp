@@ -13,7 +13,9 @@
 
 #include <chrono>
 #include <cstdlib>
+#include <filesystem>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "rig/devices/turntable/zaber_driver.hpp"
@@ -97,19 +99,21 @@ class Child {
   std::string buffer_;
 };
 
-// Starts `rig sim` and returns the turntable's serial URL from its banner.
-std::string start_sim(Child& sim) {
+// Reads `rig sim`'s banner up to `ready` and returns the serial URL of `device` (turntable,
+// module).
+std::string banner_url(Child& sim, const std::string& device) {
   std::string url;
   for (std::string line = sim.read_line(); !line.empty(); line = sim.read_line()) {
-    if (line.rfind("turntable ", 0) == 0) url = line.substr(10);
+    if (line.rfind(device + " serial:", 0) == 0) url = line.substr(device.size() + 1);
     if (line == "ready") break;
   }
   return url;
 }
 
-std::string run_rig_table(const std::string& args) {
+std::string run_rig(const std::string& command, const std::string& args) {
   const std::string log = "/tmp/rig_sim_pty_test_" + std::to_string(::getpid());
-  const std::string cmd = std::string(IMURIG_RIG_EXE) + " table " + args + " > " + log + " 2>&1";
+  const std::string cmd =
+      std::string(IMURIG_RIG_EXE) + " " + command + " " + args + " > " + log + " 2>&1";
   const int status = std::system(cmd.c_str());
   std::string text;
   if (FILE* f = std::fopen(log.c_str(), "r")) {
@@ -122,9 +126,13 @@ std::string run_rig_table(const std::string& args) {
   return "exit " + std::to_string(WEXITSTATUS(status)) + "\n" + text;
 }
 
+std::string run_rig_table(const std::string& args) {
+  return run_rig("table", args);
+}
+
 TEST(RigSimOverPty, DriverTurnsExactlyStopsOnAStallAndRecoversOnlyWhenCleared) {
   Child sim({IMURIG_RIG_EXE, "sim", "--time-scale", "10", "--seed", "5", "--stall-at-deg", "540"});
-  const std::string url = start_sim(sim);
+  const std::string url = banner_url(sim, "turntable");
   ASSERT_EQ(url.rfind("serial:///dev/pts/", 0), 0u) << "banner: '" << url << "'";
 
   {
@@ -191,6 +199,42 @@ TEST(RigSimOverPty, DriverTurnsExactlyStopsOnAStallAndRecoversOnlyWhenCleared) {
   set_time_mode(TimeMode::kVirtual);
 
   EXPECT_EQ(sim.terminate(), 0);
+}
+
+// The module half of `rig sim`: the real module client in another process, over the module's
+// pty, records while the stage stands, and the download arrives CRC-verified. Scaled wall time at
+// scale 1 (the client has no --time-scale): the recording lasts 1 s of wall time.
+TEST(RigSimOverPty, ModuleRecordsAndDownloadsOverItsOwnPty) {
+  const std::string sd = "/tmp/rig_sim_pty_sd_" + std::to_string(::getpid());
+  std::filesystem::remove_all(sd);
+  Child sim({IMURIG_RIG_EXE, "sim", "--seed", "7", "--sd-dir", sd.c_str()});
+  const std::string url = banner_url(sim, "module");
+  ASSERT_EQ(url.rfind("serial:///dev/pts/", 0), 0u) << "banner: '" << url << "'";
+  const std::string port = "--port '" + url + "' ";
+
+  const std::string id = run_rig("module", port + "identify");
+  EXPECT_EQ(id.rfind("exit 0", 0), 0u) << id;
+  EXPECT_NE(id.find("protocol_version       1"), std::string::npos) << id;
+  EXPECT_NE(id.find("bno055_chip_id         0xa0"), std::string::npos) << id;
+
+  const std::string rec = run_rig("module", port + "record pty1 --duration 1");
+  ASSERT_EQ(rec.rfind("exit 0", 0), 0u) << rec;
+  std::string status;
+  for (int i = 0; i < 100; ++i) {  // until the module says the recording is closed
+    status = run_rig("module", port + "status");
+    if (status.find("state                  idle") != std::string::npos) break;
+    std::this_thread::sleep_for(100ms);
+  }
+  ASSERT_NE(status.find("state                  idle"), std::string::npos) << status;
+
+  const std::string out = sd + "/pty1.imr";
+  const std::string pull = run_rig("module", port + "pull pty1 --out " + out);
+  EXPECT_EQ(pull.rfind("exit 0", 0), 0u) << pull;
+  EXPECT_NE(pull.find("verified"), std::string::npos) << pull;
+  EXPECT_GT(std::filesystem::file_size(out), 512u);
+
+  EXPECT_EQ(sim.terminate(), 0);
+  std::filesystem::remove_all(sd);
 }
 
 }  // namespace
