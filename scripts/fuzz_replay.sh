@@ -21,7 +21,7 @@ esac
 
 jobs=${IMURIG_JOBS:-$(nproc)}
 cmake --preset fuzz >/dev/null
-cmake --build --preset fuzz -j "$jobs"
+cmake --build --preset fuzz -j "$jobs" --target fuzz_all  # only the fuzz targets and what they link
 
 bin_dir=build/fuzz/tests/fuzz
 artifacts=build/fuzz/artifacts

@@ -17,11 +17,35 @@ foreach(lib imurig_estimators imurig_rig imurig_firmware_protocol imurig_sequenc
   endif()
 endforeach()
 
+# What each target exercises, so that the fuzz build compiles only that (a target without an entry
+# links all of imurig_rig). Keeps CI's third full build of the tree out of the fuzz replay.
+set(FUZZ_frame_decoder_LIBS imurig_firmware_protocol)
+set(FUZZ_recording_decoder_SOURCES ${PROJECT_SOURCE_DIR}/rig/module/recording_decoder.cpp)
+set(FUZZ_recording_decoder_LIBS imurig_firmware_protocol Eigen3::Eigen fmt::fmt)
+set(FUZZ_recording_csv_SOURCES ${PROJECT_SOURCE_DIR}/rig/io/recording_csv.cpp
+  ${PROJECT_SOURCE_DIR}/rig/io/float_format.cpp ${PROJECT_SOURCE_DIR}/rig/io/text_file.cpp)
+set(FUZZ_recording_csv_LIBS imurig_estimators)
+set(FUZZ_sequence_parser_LIBS imurig_sequences)
+set(FUZZ_zaber_codec_SOURCES ${PROJECT_SOURCE_DIR}/rig/devices/turntable/zaber_codec.cpp
+  ${PROJECT_SOURCE_DIR}/rig/devices/turntable/zaber_errors.cpp
+  ${PROJECT_SOURCE_DIR}/rig/devices/turntable/turntable.cpp
+  ${PROJECT_SOURCE_DIR}/rig/transport/rig_clock.cpp)
+set(FUZZ_zaber_codec_LIBS Boost::boost fmt::fmt)
+
+add_custom_target(fuzz_all)
 file(GLOB IMURIG_FUZZ_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_*.cpp)
 foreach(source ${IMURIG_FUZZ_SOURCES})
   get_filename_component(target ${source} NAME_WE)
-  add_executable(${target} ${source})
+  string(REGEX REPLACE "^fuzz_" "" name ${target})
+  add_executable(${target} ${source} ${FUZZ_${name}_SOURCES})
+  target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_compile_definitions(${target} PRIVATE BOOST_ASIO_NO_DEPRECATED BOOST_ASIO_DISABLE_TIMERFD)
   target_compile_options(${target} PRIVATE -fsanitize=fuzzer)
   target_link_options(${target} PRIVATE -fsanitize=fuzzer)
-  target_link_libraries(${target} PRIVATE imurig_rig imurig_warnings)
+  if(DEFINED FUZZ_${name}_LIBS)
+    target_link_libraries(${target} PRIVATE ${FUZZ_${name}_LIBS} imurig_warnings)
+  else()
+    target_link_libraries(${target} PRIVATE imurig_rig imurig_warnings)
+  endif()
+  add_dependencies(fuzz_all ${target})
 endforeach()
