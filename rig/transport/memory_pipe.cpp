@@ -25,6 +25,7 @@ struct Direction {
   LineFaults faults;
   std::deque<Chunk> in_flight;
   RigClock::time_point line_free_at{};
+  RigClock::time_point last_arrival{};
   std::uint64_t bytes_written = 0;
 
   // The reader's pending read, if any.
@@ -117,7 +118,14 @@ struct MemoryPipe::State {
     }
     d.bytes_written += data.size();
     if (!link_down) {
-      Chunk chunk{done_at, {}};
+      auto arrival = done_at + config.latency;
+      if (config.latency_jitter.count() > 0) {
+        arrival += RigClock::duration(static_cast<RigClock::duration::rep>(
+            uniform01(rng) * static_cast<double>(config.latency_jitter.count())));
+      }
+      arrival = std::max(arrival, d.last_arrival);
+      d.last_arrival = arrival;
+      Chunk chunk{arrival, {}};
       chunk.bytes.reserve(data.size());
       for (std::uint8_t byte : data) {
         if (d.faults.drop_rate > 0 && uniform01(rng) < d.faults.drop_rate) continue;

@@ -26,6 +26,11 @@ struct PipeConfig {
   double baud = 0.0;  // 0: no pacing (bytes arrive at the instant they are written)
   LineFaults host_to_device;
   LineFaults device_to_host;
+  // Delivery latency of each write, both directions: a fixed part plus a seeded uniform jitter in
+  // [0, latency_jitter] (a USB-serial adapter's polling and the host's scheduling). Bytes keep
+  // their order: a chunk never overtakes the one before it. The writer's completion is unchanged.
+  RigClock::duration latency{0};
+  RigClock::duration latency_jitter{0};
   std::uint64_t seed = 1;
   std::string name = "sim";  // describe() gives "sim:<name>" and "sim:<name>/device"
 };

@@ -490,6 +490,13 @@ std::uint64_t SimulatedModule::module_time_us() const {
   return impl_->powered ? impl_->tick64(RigClock::now()) : 0;
 }
 
+double SimulatedModule::world_time_s_of_module_ns(std::int64_t module_ns) const {
+  const double local_ns =
+      static_cast<double>(module_ns) - static_cast<double>(impl_->config.start_tick) * 1000.0;
+  return rig::seconds_since_start(impl_->power_on_at) +
+         local_ns * 1e-9 / (1.0 + impl_->config.clock_ppm * 1e-6);
+}
+
 fw::StatusResponse SimulatedModule::status() const {
   if (!impl_->module) return {};
   return impl_->at_now([this] { return impl_->module->status(); });

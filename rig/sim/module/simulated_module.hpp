@@ -134,6 +134,10 @@ class SimulatedModule {
 
   // ---- observation for tests ----
   std::uint64_t module_time_us() const;  // 64-bit module clock now (0 while off)
+  /// World time (rig::seconds_since_start) at which the module clock of the current power-on
+  /// read `module_ns` (a decoded recording's timestamp: the 64-bit µs tick × 1000): the exact
+  /// inverse of the clock model, for comparing a reconstructed truth with the world's.
+  double world_time_s_of_module_ns(std::int64_t module_ns) const;
   /// What a status request would answer now (state, counters, errors).
   fw::StatusResponse status() const;
   /// Every IMU sample since power-on (or clear_sample_log()).
