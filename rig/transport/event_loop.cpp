@@ -7,6 +7,7 @@ namespace imurig::rig {
 
 std::size_t EventLoop::poll() {
   if (context_.stopped()) context_.restart();
+  if (time_mode() == TimeMode::kVirtual) detail::fire_due_virtual_waits();
   return context_.poll();
 }
 
@@ -18,7 +19,7 @@ bool EventLoop::run_until(const std::function<bool()>& done, RigClock::time_poin
       if (RigClock::now() >= deadline) return done();  // handlers due at the deadline have run
       // Idle: nothing can happen before the next armed deadline, so jump there (or to our own
       // deadline, which is a timeout). With neither, nothing can ever happen.
-      const auto next = detail::next_deadline();
+      const auto next = detail::next_virtual_wait();
       if (!next && deadline == RigClock::time_point::max()) return done();
       detail::advance_to(next ? std::min(*next, deadline) : deadline);
     }

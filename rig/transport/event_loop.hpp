@@ -7,6 +7,9 @@
 #pragma once
 
 #include <functional>
+#include <memory>
+#include <optional>
+#include <type_traits>
 #include <utility>
 
 #include <boost/asio/any_io_executor.hpp>
@@ -14,6 +17,7 @@
 #include <boost/asio/post.hpp>
 
 #include "rig/transport/rig_clock.hpp"
+#include "rig/transport/virtual_timers.hpp"
 
 namespace imurig::rig {
 
@@ -49,28 +53,64 @@ class EventLoop {
 };
 
 // A waitable timer on RigClock whose deadlines the virtual clock knows about. Use it for every
-// timeout and period in rig/ (never a steady_timer or a sleep).
+// timeout and period in rig/ (never a steady_timer or a sleep). Asio's semantics: expires_at()
+// and cancel() complete a pending wait with operation_aborted, destruction cancels.
+//
+// In virtual time the wait lives in rig/transport/virtual_timers.hpp (no reactor, no system
+// calls); in scaled wall time it is an Asio waitable timer, created on first use.
 class Timer {
  public:
-  explicit Timer(EventLoop& loop) : timer_(loop.context()) {}
-  explicit Timer(const boost::asio::any_io_executor& executor) : timer_(executor) {}
+  explicit Timer(EventLoop& loop) : executor_(loop.executor()) {}
+  explicit Timer(const boost::asio::any_io_executor& executor) : executor_(executor) {}
+  ~Timer() { cancel(); }
+  Timer(const Timer&) = delete;
+  Timer& operator=(const Timer&) = delete;
 
   void expires_after(RigClock::duration d) { expires_at(RigClock::now() + d); }
   void expires_at(RigClock::time_point t) {
-    timer_.expires_at(t);
+    cancel_virtual();
+    expiry_ = t;
+    if (asio_) asio_->expires_at(t);
     detail::note_deadline(t);
   }
-  RigClock::time_point expiry() const { return timer_.expiry(); }
-  std::size_t cancel() { return timer_.cancel(); }
+  RigClock::time_point expiry() const { return expiry_; }
+  std::size_t cancel() {
+    std::size_t n = cancel_virtual();
+    if (asio_) n += asio_->cancel();
+    return n;
+  }
 
   // handler(boost::system::error_code): operation_aborted when cancelled.
   template <typename Handler>
   void async_wait(Handler&& handler) {
-    timer_.async_wait(std::forward<Handler>(handler));
+    if (time_mode() == TimeMode::kVirtual) {
+      cancel_virtual();
+      wait_ = std::make_shared<detail::VirtualWait>();
+      wait_->handler = std::make_unique<detail::WaitHandlerOf<std::decay_t<Handler>>>(
+          std::forward<Handler>(handler));
+      wait_->executor = executor_;
+      detail::schedule_virtual_wait(expiry_, wait_);
+      return;
+    }
+    if (!asio_) {
+      asio_.emplace(executor_);
+      asio_->expires_at(expiry_);
+    }
+    asio_->async_wait(std::forward<Handler>(handler));
   }
 
  private:
-  AsioTimer timer_;
+  std::size_t cancel_virtual() {
+    if (!wait_ || !wait_->handler) return 0;
+    detail::complete_wait(*wait_, boost::asio::error::operation_aborted);
+    wait_.reset();
+    return 1;
+  }
+
+  boost::asio::any_io_executor executor_;
+  RigClock::time_point expiry_{};
+  std::shared_ptr<detail::VirtualWait> wait_;
+  std::optional<AsioTimer> asio_;
 };
 
 }  // namespace imurig::rig

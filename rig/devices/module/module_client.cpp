@@ -25,7 +25,7 @@ std::string_view to_string(ClientError::Kind kind) {
   return "error";
 }
 
-ClockFit fit_clock(std::span<const TimeSyncExchange> exchanges) {
+ClockFit fit_clock(std::span<const TimeSyncExchange> exchanges, double keep_fraction) {
   ClockFit fit;
   if (exchanges.empty()) return fit;
   std::vector<TimeSyncExchange> sorted(exchanges.begin(), exchanges.end());
@@ -37,9 +37,10 @@ ClockFit fit_clock(std::span<const TimeSyncExchange> exchanges) {
   std::sort(sorted.begin(), sorted.end(),
             [&](const auto& a, const auto& b) { return rtt_us(a) < rtt_us(b); });
   fit.min_round_trip_us = rtt_us(sorted.front());
-  // Keep the faster half (at least two): their midpoints carry the least queueing delay.
-  const std::size_t keep =
-      std::max<std::size_t>(std::min<std::size_t>(2, sorted.size()), (sorted.size() + 1) / 2);
+  // Keep the fastest (at least two): their midpoints carry the least queueing delay.
+  const auto wanted = static_cast<std::size_t>(
+      std::ceil(static_cast<double>(sorted.size()) * std::clamp(keep_fraction, 0.0, 1.0)));
+  const std::size_t keep = std::max<std::size_t>(std::min<std::size_t>(2, sorted.size()), wanted);
   sorted.resize(keep);
   std::vector<double> x, y;  // host µs at the midpoint, module µs at the midpoint
   for (const auto& e : sorted) {

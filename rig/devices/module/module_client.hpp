@@ -55,7 +55,8 @@ struct ClockFit {
   double residual_rms_us = 0.0;
   std::size_t exchanges_used = 0;
 };
-ClockFit fit_clock(std::span<const TimeSyncExchange> exchanges);
+// `keep_fraction` of the exchanges (at least two), the fastest, enter the fit.
+ClockFit fit_clock(std::span<const TimeSyncExchange> exchanges, double keep_fraction = 0.5);
 
 class ModuleClient {
  public:
