@@ -127,6 +127,10 @@ struct NewRecording {
   /// When set (the CRC the module or the importer reported), the store refuses bytes whose
   /// CRC-32 differs: a corrupt download is never recorded as good.
   std::optional<std::uint32_t> expected_crc32{};
+  /// The host's log of the run (rig/campaign/capture_log.hpp), stored with the bytes in the same
+  /// transaction; empty: none (imports, simulations without a rig).
+  std::span<const std::uint8_t> rig_log{};
+  std::string rig_log_format{};
 };
 
 struct NewTruth {
@@ -228,6 +232,12 @@ struct RunRecord {
   std::string created_at{};
   std::optional<std::string> started_at{};
   std::optional<std::string> ended_at{};
+};
+
+struct RigLogRecord {
+  RunId run_id = 0;
+  std::string format{};
+  std::vector<std::uint8_t> bytes{};
 };
 
 struct RecordingRecord {

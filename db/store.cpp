@@ -402,6 +402,18 @@ void Store::store_recording(RunId id, const NewRecording& rec) {
     st.bind_int(6, crc).bind_text(7, json_text(rec.decode_summary)).bind_text(8, now());
     st.bind_blob(9, rec.bytes);
     st.run();
+    if (!rec.rig_log.empty()) {
+      if (rec.rig_log_format.empty()) {
+        throw StoreError(fmt::format("{}: run {}: a rig log needs its format", kStage, id));
+      }
+      Statement log(db_,
+                    "INSERT INTO rig_logs (run_id, format, size_bytes, crc32, bytes) "
+                    "VALUES (?, ?, ?, ?, ?)");
+      log.bind_int(1, id).bind_text(2, rec.rig_log_format);
+      log.bind_int(3, static_cast<std::int64_t>(rec.rig_log.size()));
+      log.bind_int(4, fw::crc32(rec.rig_log)).bind_blob(5, rec.rig_log);
+      log.run();
+    }
     crash_point(point(kStage, "after_insert"));
     change_run_status(r, RunStatus::kRecorded, "", kStage);
   });

@@ -102,6 +102,8 @@ class Store {
   /// The recording with its bytes, CRC-checked (throws StoreError when the bytes no longer match
   /// the stored CRC); nullopt when the run has none.
   std::optional<RecordingRecord> load_recording(RunId run);
+  /// The host's log stored with the run's recording, CRC-checked; nullopt when it has none.
+  std::optional<RigLogRecord> load_rig_log(RunId run);
   /// The newest truth of the run, series decoded.
   std::optional<TruthRecord> load_truth(RunId run);
   /// Every analysis of the run, oldest first, each with its metrics.

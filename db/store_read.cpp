@@ -184,6 +184,22 @@ std::optional<RecordingRecord> Store::load_recording(RunId run) {
   return r;
 }
 
+std::optional<RigLogRecord> Store::load_rig_log(RunId run) {
+  Statement st(db_, "SELECT run_id, format, crc32, bytes FROM rig_logs WHERE run_id = ?");
+  st.bind_int(1, run);
+  if (!st.step()) return std::nullopt;
+  RigLogRecord r;
+  r.run_id = st.column_int(0);
+  r.format = st.column_text(1);
+  const auto stored_crc = static_cast<std::uint32_t>(st.column_int(2));
+  r.bytes = st.column_blob(3);
+  if (fw::crc32(r.bytes) != stored_crc) {
+    throw StoreError(fmt::format("rig log of run {} in {} is corrupt (CRC-32 mismatch)", run,
+                                 db_.path().string()));
+  }
+  return r;
+}
+
 std::optional<TruthRecord> Store::load_truth(RunId run) {
   Statement st(db_,
                "SELECT id, run_id, method, flags, sample_count, t_first_ns, t_last_ns, "

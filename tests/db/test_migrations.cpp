@@ -96,7 +96,7 @@ TEST(Migrations, FromAnEmptyFile) {
     EXPECT_EQ(
         schema_objects(s.database(), "table"),
         (std::vector<std::string>{"analyses", "calibration_kinds", "calibrations", "campaigns",
-                                  "estimates", "metrics", "noise_models", "recordings",
+                                  "estimates", "metrics", "noise_models", "recordings", "rig_logs",
                                   "run_events", "runs", "status_transitions", "truth"}));
     EXPECT_EQ(schema_objects(s.database(), "view"),
               (std::vector<std::string>{"v_campaign_summary", "v_events", "v_failed_runs",
