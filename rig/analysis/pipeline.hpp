@@ -1,0 +1,162 @@
+// The analysis pipeline of a stored run (issue 6, item 4): decode → calibrate (gyro bias, magnet-
+// ometer hard iron) → truth → every estimator in both init modes → all metrics; static runs →
+// Allan analysis and noise models. This header holds the pure part: a decoded recording and its
+// truth in, calibrations, one analysis per estimator × init mode (metrics, diagnostics, params in
+// effect) and the wall time per stage out. rig/analysis/stored_run.hpp runs it on a db::Store.
+//
+// The steps follow the simulation study (study.cpp) and `rig estimate`, so a stored run is scored
+// exactly as the paper's study scores a simulated one:
+//  - rest window: the first init_window_s seconds (the paper: 60 s), cut at the first motion the
+//    gyro shows (est::detect_motion), so a shorter rest still initialises from rest only;
+//  - gyro bias: mean over that window (est::calibrate_bias, kFirst), the paper's initial bias;
+//  - hard iron: circle fit to the magnetometer x-y samples of the longest motion phase (the
+//    paper's Fig. 4), removed before the estimators run;
+//  - reference field b0: given in the options, else the truth's (its summary's "b0_world_uT": the
+//    truth is expressed in that frame), else from the rest phase, B0 = [|B_h|, 0, B_v] in
+//    magnetic-north NED (design.md §3 "Magnetic reference on recorded data"); which one is
+//    recorded in the analysis options;
+//  - metrics against the truth, one truth sample per gyro sample at the same time stamps.
+//
+// Deterministic: estimators run on worker threads, each on its own copy-free input and into its
+// own slot, so results do not depend on the thread count; the same inputs and parameters give
+// bit-identical metrics.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "db/records.hpp"
+#include "estimators/bias_calibration.hpp"
+#include "estimators/diagnostics.hpp"
+#include "estimators/initialisation.hpp"
+#include "estimators/metrics.hpp"
+#include "estimators/registry.hpp"
+#include "estimators/replay.hpp"
+#include "rig/analysis/allan_report.hpp"
+#include "rig/analysis/hard_iron.hpp"
+#include "rig/module/recording_decoder.hpp"
+
+namespace imurig::analysis {
+
+/// Program version written with every calibration, noise model and analysis of the pipeline.
+inline constexpr std::string_view kPipelineProgramVersion = "imurig 0.1.0";
+
+/// The recording or truth cannot be analysed (too short, starts in motion, truth does not match
+/// the gyro samples, a run without truth or recording). The message names what is at fault.
+class PipelineError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+enum class B0Source {
+  kGiven,  // PipelineOptions::b0_world_uT
+  kTruth,  // the stored truth's summary "b0_world_uT"
+  kRest,   // estimated from the rest phase (magnetic-north NED)
+  kNone,   // no magnetometer: the registry default, unused by the filters' magnetometer update
+};
+std::string_view to_string(B0Source source);  // "given", "truth", "rest", "none"
+
+struct PipelineOptions {
+  std::vector<std::string> estimators;    // empty: every registered estimator
+  std::vector<est::InitMode> init_modes;  // empty: paper and aligned
+  est::ParamOverrides overrides;          // `--param key=value` ("name.key" for one filter)
+  std::optional<Vec3> b0_world_uT;        // reference field given by the user
+  double init_window_s = 60.0;            // the paper's "first 60 s", cut at the first motion
+  double motion_threshold_dps = 5.0;      // rate that counts as motion (as `rig estimate`)
+  double min_motion_s = 1.0;              // shorter motion is ignored
+  double min_rest_s = 0.5;                // a shorter rest window is refused
+  double rest_margin_s = 1.0;             // the rest window ends this long before the motion
+  double min_hard_iron_motion_s = 5.0;    // shorter motion gives too short an arc for the circle
+  bool hard_iron = true;                  // remove the magnetometer hard iron
+  est::MetricsOptions metrics;
+  bool keep_estimates = false;  // the result keeps every estimator's per-sample output
+  unsigned threads = 0;         // estimator and metric workers; 0: one per core. No effect on
+                                // results.
+  AllanAnalysisOptions allan;   // static runs
+  std::string program_version = std::string(kPipelineProgramVersion);
+};
+
+/// Wall time of each stage, seconds (steady clock). load and store are set by the store-backed
+/// entry only; decode by whoever decodes.
+struct StageTimes {
+  double load_s = 0.0;
+  double decode_s = 0.0;
+  double calibrate_s = 0.0;
+  double estimators_s = 0.0;
+  double metrics_s = 0.0;
+  double store_s = 0.0;
+
+  double total_s() const {
+    return load_s + decode_s + calibrate_s + estimators_s + metrics_s + store_s;
+  }
+};
+
+/// The calibration step: what the estimators are given.
+struct CalibrationResult {
+  double rest_window_s = 0.0;               // initialisation and bias window
+  std::vector<est::MotionInterval> motion;  // from the gyro
+  est::BiasCalibration gyro_bias;
+  HardIronEstimate hard_iron;
+  Vec3 b0_world_uT = Vec3::Zero();
+  B0Source b0_source = B0Source::kNone;
+  /// gyro_bias and (with a magnetometer) mag_hard_iron, ready for db::Store::store_calibration.
+  std::vector<db::NewCalibration> records;
+};
+
+/// One estimator × init mode.
+struct EstimatorAnalysis {
+  std::string estimator;
+  est::InitMode init = est::InitMode::kPaper;
+  est::InitialState initial;
+  est::RunMetrics metrics;
+  est::Diagnostics diagnostics;
+  nlohmann::json params;           // every parameter in effect: key → number, array or text
+  std::string params_fingerprint;  // est::params_fingerprint()
+  std::vector<est::EstimateSample> estimates;  // empty unless PipelineOptions::keep_estimates
+};
+
+struct PipelineResult {
+  CalibrationResult calibration;
+  nlohmann::json options;  // the pipeline options in effect, stored with every analysis
+  std::vector<EstimatorAnalysis> analyses;  // registry order, paper before aligned
+  StageTimes times;
+};
+
+/// Calibrates `imu` in place (hard iron removed) and returns what was found. `truth_b0` is the
+/// truth's reference field when it has one. Throws PipelineError (no gyro or accelerometer
+/// samples, the record starts in motion) or std::runtime_error from the b0 estimate.
+CalibrationResult calibrate_recording(ImuRecording& imu, const std::optional<Vec3>& truth_b0,
+                                      const PipelineOptions& options);
+
+/// The whole pipeline of a rotation run. `truth` has one sample per gyro sample of the recording
+/// at the same t_ns. Throws std::invalid_argument for an unknown estimator, init mode or
+/// parameter (before any work), PipelineError for a recording or truth that cannot be analysed.
+PipelineResult analyse_recording(const module::DecodedRecording& decoded,
+                                 std::span<const est::TruthSample> truth,
+                                 const std::optional<Vec3>& truth_b0,
+                                 const PipelineOptions& options);
+
+/// A static run: Allan analysis of gyro and accelerometer and their noise models.
+struct StaticResult {
+  AllanAnalysis allan;
+  std::vector<db::NewNoiseModel> noise_models;  // "gyr", "acc" (those analysed)
+  StageTimes times;
+};
+StaticResult analyse_static_recording(const module::DecodedRecording& decoded,
+                                      const PipelineOptions& options);
+
+/// The truth summary's "b0_world_uT": [x, y, z] when present. Throws PipelineError when present
+/// but not three finite numbers.
+std::optional<Vec3> truth_reference_field(const nlohmann::json& truth_summary);
+
+/// describe_params() as JSON: numbers as numbers, comma lists as arrays of numbers, else text.
+nlohmann::json params_json(std::string_view estimator, const est::EstimatorSetup& setup);
+
+}  // namespace imurig::analysis
