@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <utility>
 
+#include <fmt/format.h>
+
 #include "rig/campaign/sensor_setup.hpp"
 
 namespace imurig::campaign {
@@ -211,6 +213,16 @@ class Recorder {
       return;
     }
     capture_.info = *it;
+    if ((it->flags & fw::kRecordingInterrupted) != 0) {
+      // Recovered after a power loss or reset of the module: what was synced survives, the rest
+      // of the record is missing. Kept (it is data), but the run did not go as planned.
+      fail(RunFault::Stage::kRecording, RunFault::Kind::kModule,
+           fmt::format("{}: the module reset during the record; recording '{}' was recovered "
+                       "with {} of {} IMU samples",
+                       module_.port(), capture_.recording_name, it->imu_samples,
+                       static_cast<long long>(
+                           std::llround(plan_.record_s * 1e6 / capture_.sensor.imu_period_us))));
+    }
     rig::module::DownloadOptions dl = options_.download;
     if (hooks_.on_download) dl.progress = hooks_.on_download;
     if (options_.download_dir.empty()) {

@@ -340,7 +340,10 @@ Result<StageIdentity> ZaberDriver::identify() {
                        static_cast<double>(*resolution);
   const double per_rev = 360.0 / deg_per_microstep_;
   microsteps_per_rev_ = std::abs(per_rev - std::round(per_rev)) < 1e-6 ? std::llround(per_rev) : 0;
-  device_maxspeed_ = *maxspeed;
+  // The limit is the maxspeed found at the first identify: a positioned move sets maxspeed to its
+  // own rate, and a later identify (the engine checks the devices before every campaign and run)
+  // must not take that for the stage's limit.
+  if (!identified_) device_maxspeed_ = *maxspeed;
   maxspeed_setting_ = *maxspeed;
   accel_ = *accel;
   identified_ = true;

@@ -1,0 +1,46 @@
+// Faults injected into a simulated campaign (`rig run --sim --faults …`, issue 7's fault tests):
+// each fires once, on the first attempt of the run it names, through the simulators — so the
+// real drivers, the recorder and the engine's policy meet them exactly as on the bench.
+//
+//   stall:N         the stage stalls 5 s into the first rotation of run N (Zaber FS)
+//   link-loss:N     the module's link goes silent for 2 s during run N's download
+//   module-reset:N  the module loses power for 1 s, 5 s into the first rotation of run N
+//   disconnect:N    the module's USB link is gone (kDisconnect) 5 s into run N's rotation
+#pragma once
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "rig/campaign/engine_events.hpp"
+#include "rig/sim/sim_rig.hpp"
+#include "rig/transport/event_loop.hpp"
+
+namespace imurig::campaign {
+
+struct SimFault {
+  enum class Kind { kStall, kLinkLoss, kModuleReset, kDisconnect };
+  Kind kind = Kind::kStall;
+  int run = 1;  // campaign run number, 1-based
+};
+
+/// "stall:3,link-loss:2"; throws std::invalid_argument naming the bad item and the known kinds.
+std::vector<SimFault> parse_sim_faults(std::string_view text);
+
+/// Fires the faults from the engine's records (subscribe it to the engine).
+class SimFaultInjector final : public EngineSubscriber {
+ public:
+  SimFaultInjector(rig::EventLoop& loop, sim::SimRig& rig, std::vector<SimFault> faults);
+  void on_event(const EngineEvent& event) override;
+  int fired() const { return fired_; }
+
+ private:
+  rig::EventLoop& loop_;
+  sim::SimRig& rig_;
+  std::vector<SimFault> faults_;
+  std::vector<bool> done_;
+  rig::Timer timer_;
+  int fired_ = 0;
+};
+
+}  // namespace imurig::campaign

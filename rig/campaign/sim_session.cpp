@@ -1,0 +1,62 @@
+#include "rig/campaign/sim_session.hpp"
+
+#include <stdexcept>
+
+namespace imurig::campaign {
+
+SimSession::SimSession(SimSessionConfig config) : config_(std::move(config)) {
+  if (config_.storage_dir.empty()) {
+    throw std::invalid_argument(
+        "SimSessionConfig.storage_dir: the simulated SD card needs a place");
+  }
+  if (config_.time_scale > 0.0) {
+    rig::set_time_mode(rig::TimeMode::kScaledWall, config_.time_scale);
+  } else {
+    rig::set_time_mode(rig::TimeMode::kVirtual);
+  }
+  std::filesystem::remove_all(config_.storage_dir);
+  loop_ = std::make_unique<rig::EventLoop>();
+  sim::SimRigConfig rc;
+  rc.sim = sim::make_sim_config(config_.profile);
+  rc.seed = config_.seed;
+  rc.module_clock_ppm = config_.module_clock_ppm;
+  if (config_.host_jitter) {
+    rc.stage_link.latency = std::chrono::milliseconds(1);
+    rc.stage_link.latency_jitter = std::chrono::milliseconds(3);
+    rc.module_link.latency = std::chrono::microseconds(500);
+    rc.module_link.latency_jitter = std::chrono::milliseconds(2);
+  }
+  rc.storage_dir = config_.storage_dir;
+  rig_ = std::make_unique<sim::SimRig>(*loop_, rc);
+  faults_ = std::make_unique<SimFaultInjector>(*loop_, *rig_, config_.faults);
+}
+
+SimSession::~SimSession() {
+  faults_.reset();
+  rig_.reset();
+  loop_.reset();
+}
+
+EngineConfig SimSession::engine_config() const {
+  EngineConfig c;
+  c.rig_kind = db::RigKind::kSimulation;
+  c.seed = config_.seed;
+  // In simulation the field is known, as a user would give a known field (design.md §3).
+  c.truth.truth.b0_world_uT = rig_->config().sim.world.b0_world_uT;
+  c.rig_config = {{"simulation",
+                   {{"profile", sim::to_string(config_.profile)},
+                    {"seed", config_.seed},
+                    {"module_clock_ppm", config_.module_clock_ppm},
+                    {"host_jitter", config_.host_jitter},
+                    {"time_scale", config_.time_scale}}}};
+  return c;
+}
+
+std::unique_ptr<CampaignEngine> SimSession::make_engine(db::Store& store, EngineConfig config) {
+  auto engine = std::make_unique<CampaignEngine>(*loop_, rig_->table(), rig_->module(), store,
+                                                 std::move(config));
+  engine->subscribe(*faults_);
+  return engine;
+}
+
+}  // namespace imurig::campaign
