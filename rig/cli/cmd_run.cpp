@@ -1,0 +1,317 @@
+// `rig run`, `rig resume`, `rig status`: campaigns on the rig (issue 7). A rig is hardware named
+// by a rig configuration (rig.toml: the turntable's and module's ports, the stage's degrees per
+// microstep, the mounting) or the simulated rig (`--sim`: simulated stage and module behind the
+// real drivers, on virtual time unless --time-scale asks for scaled wall time).
+//
+// Ctrl+C once interrupts the run (the table ramps down, the recording is closed, downloaded and
+// kept, the run is marked interrupted and redone by `rig resume`); twice is an emergency stop.
+#include <unistd.h>
+
+#include <csignal>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "db/store.hpp"
+#include "rig/campaign/campaign_engine.hpp"
+#include "rig/campaign/campaign_results.hpp"
+#include "rig/campaign/engine_subscribers.hpp"
+#include "rig/campaign/sim_session.hpp"
+#include "rig/cli/commands.hpp"
+#include "rig/devices/module/module_port_policy.hpp"
+#include "rig/devices/turntable/zaber_driver.hpp"
+#include "rig/transport/connection_string.hpp"
+#include "rig/transport/port_discovery.hpp"
+#include "rig/transport/serial_stream.hpp"
+#include "sequences/rig_config.hpp"
+#include "sequences/sequence_parser.hpp"
+#include "sequences/timeline.hpp"
+
+namespace imurig::cli {
+namespace {
+
+struct RigOptions {
+  std::string rig_file;  // rig.toml
+  bool sim = false;
+  std::uint64_t seed = 1;
+  std::string faults;
+  double time_scale = 0.0;
+  std::string profile = "paper";
+  double clock_ppm = 0.0;
+  bool jitter = false;
+  std::string sd_dir;
+};
+
+struct RunOptions {
+  std::string file;
+  std::string campaign;  // resume: uuid prefix or "last"
+  RigOptions rig;
+  std::string db = "rig.db";
+  std::string log;  // JSON lines
+  std::string format = "table";
+  unsigned threads = 0;
+  bool quiet = false;
+};
+
+campaign::InterruptRequest* g_interrupts = nullptr;
+
+extern "C" void on_sigint(int) {
+  if (g_interrupts != nullptr) g_interrupts->press();
+}
+
+// A rig to run on: the simulated one, or hardware from rig.toml. Owns loop, streams, drivers.
+struct Rig {
+  std::unique_ptr<campaign::SimSession> sim;
+  std::unique_ptr<rig::EventLoop> loop;
+  std::unique_ptr<rig::ByteStream> table_stream;
+  std::unique_ptr<rig::ByteStream> module_stream;
+  std::unique_ptr<rig::zaber::ZaberDriver> table;
+  std::unique_ptr<rig::module::ModuleClient> module;
+  campaign::EngineConfig config;
+
+  std::unique_ptr<campaign::CampaignEngine> engine(db::Store& store) {
+    if (sim) return sim->make_engine(store, config);
+    return std::make_unique<campaign::CampaignEngine>(*loop, *table, *module, store, config);
+  }
+};
+
+std::unique_ptr<Rig> open_rig(const RigOptions& o, const std::filesystem::path& db_path) {
+  auto r = std::make_unique<Rig>();
+  if (o.sim) {
+    campaign::SimSessionConfig sc;
+    sc.seed = o.seed;
+    sc.profile = sim::parse_sim_profile(o.profile);
+    sc.module_clock_ppm = o.clock_ppm;
+    sc.host_jitter = o.jitter;
+    sc.faults = campaign::parse_sim_faults(o.faults);
+    sc.time_scale = o.time_scale;
+    sc.storage_dir = o.sd_dir.empty() ? std::filesystem::path(db_path.string() + ".sim-sd")
+                                      : std::filesystem::path(o.sd_dir);
+    r->sim = std::make_unique<campaign::SimSession>(sc);
+    r->config = r->sim->engine_config();
+    return r;
+  }
+  if (o.rig_file.empty()) {
+    throw std::runtime_error(
+        "no hardware configured: give the rig configuration with --rig rig.toml (the ports of "
+        "the turntable and the module, see sequences/rig.example.toml), or run on the simulated "
+        "rig with --sim");
+  }
+  const seq::RigConfig cfg = seq::parse_rig_config_file(o.rig_file);
+  if (!cfg.turntable.port || !cfg.module.port) {
+    throw std::runtime_error(o.rig_file + ": both [turntable] port and [module] port are needed");
+  }
+  rig::set_time_mode(rig::TimeMode::kScaledWall, o.time_scale > 0 ? o.time_scale : 1.0);
+  r->loop = std::make_unique<rig::EventLoop>();
+  auto open = [&](const seq::PortUrl& url, bool is_module) -> std::unique_ptr<rig::ByteStream> {
+    const auto target = rig::parse_connection_string(url.text);
+    const rig::SerialSettings settings = rig::serial_settings(target);
+    if (is_module) {
+      if (auto refusal = rig::module::module_port_refusal(settings.path, rig::list_ports(), true)) {
+        throw std::runtime_error(*refusal);
+      }
+    }
+    return rig::open_serial(*r->loop, settings);
+  };
+  r->table_stream = open(*cfg.turntable.port, false);
+  r->module_stream = open(*cfg.module.port, true);
+  rig::zaber::DriverConfig dc;
+  dc.device = cfg.turntable.device;
+  dc.axis = cfg.turntable.axis;
+  dc.degrees_per_microstep = cfg.turntable.degrees_per_microstep;
+  r->table = std::make_unique<rig::zaber::ZaberDriver>(*r->loop, *r->table_stream, dc);
+  r->module = std::make_unique<rig::module::ModuleClient>(*r->loop, *r->module_stream);
+  r->config.rig_kind = o.time_scale > 0 ? db::RigKind::kSimulation : db::RigKind::kHardware;
+  r->config.rig_config = {{"rig_file", o.rig_file},
+                          {"turntable", cfg.turntable.port->text},
+                          {"module", cfg.module.port->text},
+                          {"degrees_per_microstep", cfg.turntable.degrees_per_microstep}};
+  return r;
+}
+
+void print_results(db::Store& store, const campaign::CampaignOutcome& out,
+                   const std::string& format) {
+  const auto fmt_ = io::parse_output_format(format);
+  if (fmt_ == io::OutputFormat::kTable) {
+    std::cout << fmt::format("\ncampaign {} — {}{}\n", out.uuid, db::to_string(out.status),
+                             out.reason.empty() ? "" : " (" + out.reason + ")");
+    campaign::campaign_runs(store, out.campaign).write(std::cout, fmt_);
+    std::cout << "\n";
+  }
+  campaign::campaign_results(store, out.campaign).write(std::cout, fmt_);
+}
+
+int exit_code(const campaign::CampaignOutcome& out) {
+  return out.status == db::CampaignStatus::kComplete ? 0 : 3;
+}
+
+void attach(campaign::CampaignEngine& engine, const RunOptions& o,
+            std::vector<std::unique_ptr<campaign::EngineSubscriber>>& keep) {
+  if (!o.quiet) {
+    keep.push_back(std::make_unique<campaign::ConsoleProgress>(std::cerr, isatty(2) != 0));
+    engine.subscribe(*keep.back());
+  }
+  if (!o.log.empty()) {
+    keep.push_back(std::make_unique<campaign::JsonLinesLog>(o.log));
+    engine.subscribe(*keep.back());
+  }
+  g_interrupts = &engine.interrupts();
+  std::signal(SIGINT, on_sigint);
+}
+
+void run_campaign(const RunOptions& o) {
+  const auto path = seq::resolve_campaign_path(o.file);
+  const seq::Campaign campaign = seq::parse_campaign_file(path);
+  std::ifstream in(path);
+  const std::string text((std::istreambuf_iterator<char>(in)), {});
+  auto rig = open_rig(o.rig, o.db);
+  rig->config.analysis.pipeline.threads = o.threads;
+  db::Store store(o.db);
+  auto engine = rig->engine(store);
+  std::vector<std::unique_ptr<campaign::EngineSubscriber>> subscribers;
+  attach(*engine, o, subscribers);
+  const auto out = engine->run(campaign, text, path.string());
+  g_interrupts = nullptr;
+  print_results(store, out, o.format);
+  if (exit_code(out) != 0)
+    throw std::runtime_error(fmt::format("campaign {}: {}", db::to_string(out.status), out.reason));
+}
+
+db::CampaignRecord find_campaign(db::Store& store, const std::string& spec) {
+  if (spec.empty() || spec == "last") {
+    for (const auto& c : store.campaigns()) {
+      if (c.status != db::CampaignStatus::kComplete) return c;
+    }
+    throw std::runtime_error(store.database().path().string() + ": no campaign left to resume");
+  }
+  const auto c = store.campaign_by_uuid_prefix(spec);
+  if (!c) throw std::runtime_error("no campaign with a uuid starting '" + spec + "'");
+  return *c;
+}
+
+void resume_campaign(const RunOptions& o) {
+  if (!std::filesystem::exists(o.db)) throw std::runtime_error(o.db + ": no such database");
+  db::Store store(o.db);
+  const db::CampaignRecord c = find_campaign(store, o.campaign);
+  auto rig = open_rig(o.rig, o.db);
+  rig->config.analysis.pipeline.threads = o.threads;
+  auto engine = rig->engine(store);
+  std::vector<std::unique_ptr<campaign::EngineSubscriber>> subscribers;
+  attach(*engine, o, subscribers);
+  const auto out = engine->resume(c.id);
+  g_interrupts = nullptr;
+  print_results(store, out, o.format);
+  if (exit_code(out) != 0)
+    throw std::runtime_error(fmt::format("campaign {}: {}", db::to_string(out.status), out.reason));
+}
+
+void show_status(const RunOptions& o) {
+  if (!std::filesystem::exists(o.db)) throw std::runtime_error(o.db + ": no such database");
+  db::Store store(o.db);
+  const auto format = io::parse_output_format(o.format);
+  io::ResultTable table({{"campaign"},
+                         {"name"},
+                         {"status"},
+                         {"runs_done", 0},
+                         {"runs", 0},
+                         {"next"},
+                         {"left_s", 0},
+                         {"created_at"}});
+  for (const auto& c : store.campaigns()) {
+    const auto runs = store.runs_of_campaign(c.id);
+    std::int64_t slots = 0, done = 0;
+    for (const auto& r : runs) {
+      slots = std::max(slots, r.campaign_run_number);
+      if (r.status == db::RunStatus::kComplete || r.status == db::RunStatus::kSkipped) ++done;
+    }
+    const auto next = store.first_incomplete_run(c.id);
+    double left_s = 0.0;
+    if (next) {
+      try {
+        const auto seqc = seq::parse_campaign_string(c.sequence_text, c.sequence_path);
+        const auto timeline = seq::build_timeline(seqc);
+        for (const auto& t : timeline.runs) {
+          if (static_cast<std::int64_t>(t.index) + 1 >= next->campaign_run_number) {
+            left_s += t.end_s() - t.start_s;
+          }
+        }
+      } catch (const std::exception&) {
+        left_s = 0.0;  // a sequence this program no longer reads: no ETA
+      }
+    }
+    table.add_row({c.uuid.substr(0, 8), c.name, std::string(db::to_string(c.status)), done, slots,
+                   next ? fmt::format("run {} {} ({})", next->campaign_run_number, next->name,
+                                      db::to_string(next->status))
+                        : std::string("-"),
+                   left_s, c.created_at});
+  }
+  table.write(std::cout, format);
+}
+
+void add_rig_options(CLI::App* cmd, RigOptions& r) {
+  cmd->add_option("--rig", r.rig_file,
+                  "Rig configuration (rig.toml): ports of turntable and module");
+  cmd->add_flag("--sim", r.sim, "Run on the simulated rig (virtual time unless --time-scale)");
+  cmd->add_option("--seed", r.seed, "Simulation seed (ids, noise, faults)")->capture_default_str();
+  cmd->add_option(
+      "--faults", r.faults,
+      "Simulated faults: stall:N, link-loss:N, module-reset:N, disconnect:N (comma-separated)");
+  cmd->add_option("--time-scale", r.time_scale, "Scaled wall time (e.g. 10); 0: virtual time")
+      ->capture_default_str();
+  cmd->add_option("--profile", r.profile, "Simulation profile")
+      ->check(CLI::IsMember({"paper", "realistic"}))
+      ->capture_default_str();
+  cmd->add_option("--clock-ppm", r.clock_ppm, "Simulated module clock error, ppm")
+      ->capture_default_str();
+  cmd->add_flag("--host-jitter", r.jitter, "Simulate host timing jitter on both serial lines");
+  cmd->add_option("--sd-dir", r.sd_dir, "Directory of the simulated SD card (default: DB.sim-sd)");
+}
+
+void add_common(CLI::App* cmd, RunOptions& o) {
+  cmd->add_option("--db", o.db, "Results database")->capture_default_str();
+  cmd->add_option("--log", o.log, "Also append every engine record to this JSON-lines file");
+  cmd->add_option("--format", o.format, "Output format of the results")
+      ->check(CLI::IsMember({"table", "csv", "json"}))
+      ->capture_default_str();
+}
+
+void add_run_commands(CLI::App& app) {
+  auto o = std::make_shared<RunOptions>();
+  CLI::App* run = app.add_subcommand("run", "Run a campaign (sequence file) on the rig or --sim");
+  run->add_option("FILE", o->file, "Sequence file, or the name of a shipped one (table4)")
+      ->required();
+  add_rig_options(run, o->rig);
+  add_common(run, *o);
+  run->add_option("--threads", o->threads, "Analysis threads (0: one per core)");
+  run->add_flag("--quiet", o->quiet, "No progress lines on stderr");
+  run->callback([o] { run_campaign(*o); });
+
+  auto r = std::make_shared<RunOptions>();
+  CLI::App* resume = app.add_subcommand(
+      "resume", "Continue an interrupted or crashed campaign at its first run not complete");
+  resume->add_option("CAMPAIGN", r->campaign, "Campaign uuid prefix, or 'last' (default)");
+  add_rig_options(resume, r->rig);
+  add_common(resume, *r);
+  resume->add_option("--threads", r->threads, "Analysis threads (0: one per core)");
+  resume->add_flag("--quiet", r->quiet, "No progress lines on stderr");
+  resume->callback([r] { resume_campaign(*r); });
+
+  auto s = std::make_shared<RunOptions>();
+  CLI::App* status =
+      app.add_subcommand("status", "Campaigns in the database: what ran, what is left");
+  status->add_option("--db", s->db, "Results database")->capture_default_str();
+  status->add_option("--format", s->format, "Output format")
+      ->check(CLI::IsMember({"table", "csv", "json"}))
+      ->capture_default_str();
+  status->callback([s] { show_status(*s); });
+}
+
+const CommandRegistration kRegistration{85, add_run_commands};
+
+}  // namespace
+}  // namespace imurig::cli
