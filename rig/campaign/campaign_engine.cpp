@@ -221,11 +221,19 @@ CampaignOutcome CampaignEngine::run_stored(db::CampaignId id, const seq::Campaig
       case RunStatus::kAnalysed:
         status = finish_stages(run, false, "");
         break;
+      case RunStatus::kInterrupted:
+        // Interrupted by the operator in an earlier session: redone, not counted as a failure.
+        store_.add_attempt(run.id);
+        continue;
       default:
         break;
     }
     if (status == RunStatus::kComplete) {
       ++out.runs_complete;
+      if (interrupts_.kind() == InterruptRequest::kStop) {
+        if (!store_.first_incomplete_run(id)) break;
+        return finish(db::CampaignStatus::kStopped, "stopped by the operator after a run");
+      }
       continue;
     }
     const InterruptRequest::Kind asked = interrupts_.kind();
