@@ -14,6 +14,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -235,6 +236,38 @@ TEST(RigSimOverPty, ModuleRecordsAndDownloadsOverItsOwnPty) {
 
   EXPECT_EQ(sim.terminate(), 0);
   std::filesystem::remove_all(sd);
+}
+
+// Issue 7: `rig run smoke.toml` over ptys against `rig sim` in a separate process, scaled time:
+// the whole campaign through the real serial path (Asio serial ports on pty slaves), with the
+// rig configuration naming the ports as at the bench.
+TEST(RigSimOverPty, SmokeCampaignRunsOverRealSerialPorts) {
+  Child sim({IMURIG_RIG_EXE, "sim", "--time-scale", "20", "--seed", "3"});
+  std::string table_url, module_url;
+  for (std::string line = sim.read_line(); !line.empty(); line = sim.read_line()) {
+    if (line.rfind("turntable serial:", 0) == 0) table_url = line.substr(10);
+    if (line.rfind("module serial:", 0) == 0) module_url = line.substr(7);
+    if (line == "ready") break;
+  }
+  ASSERT_FALSE(table_url.empty());
+  ASSERT_FALSE(module_url.empty());
+  const auto dir = std::filesystem::path(::testing::TempDir()) / "imurig_pty_campaign";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  {
+    std::ofstream rig_toml(dir / "rig.toml");
+    rig_toml << "[turntable]\nport = \"" << table_url << "\"\n[module]\nport = \"" << module_url
+             << "\"\n";
+  }
+  const std::string out =
+      run_rig("run", "smoke --rig " + (dir / "rig.toml").string() +
+                         " --time-scale 20 --quiet --threads 1 --db " + (dir / "rig.db").string());
+  EXPECT_EQ(out.rfind("exit 0", 0), 0u) << out;
+  EXPECT_NE(out.find("complete"), std::string::npos) << out;
+  EXPECT_NE(out.find("eskf-lever"), std::string::npos) << out;
+  const std::string status = run_rig("status", "--db " + (dir / "rig.db").string());
+  EXPECT_NE(status.find("smoke"), std::string::npos) << status;
+  EXPECT_NE(status.find("complete"), std::string::npos) << status;
 }
 
 }  // namespace
