@@ -1,6 +1,7 @@
 #include "rig/campaign/campaign_engine.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 #include <fmt/format.h>
@@ -18,6 +19,10 @@ namespace imurig::campaign {
 namespace {
 
 using db::RunStatus;
+
+double since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
 
 nlohmann::json phases_json(const seq::Run& run) {
   nlohmann::json phases = nlohmann::json::array();
@@ -187,7 +192,9 @@ CampaignOutcome CampaignEngine::run_stored(db::CampaignId id, const seq::Campaig
     emit(e);
   }
   const seq::FailurePolicy& policy = campaign.on_failure;
+  times_ = {};
   auto finish = [&](db::CampaignStatus status, const std::string& reason) {
+    out.times = times_;
     store_.set_campaign_status(id, status, reason);
     out.status = status;
     out.reason = reason;
@@ -326,7 +333,9 @@ db::RunStatus CampaignEngine::execute(const db::RunRecord& run, const seq::Campa
 
   RecorderOptions options = config_.recorder;
   const std::string name = fmt::format("R{:07d}", run.run_number);
+  const auto t_record = std::chrono::steady_clock::now();
   RunCapture capture = record_run(loop_, table_, module_, campaign, index, name, options, hooks);
+  times_.record_s += since(t_record);
   // Whatever happened: the table is at rest (the recorder stopped it) and the module is not
   // recording; make sure of both on this exit path too.
   (void)table_.stop();
@@ -355,6 +364,7 @@ db::RunStatus CampaignEngine::execute(const db::RunRecord& run, const seq::Campa
     return interrupted ? RunStatus::kInterrupted : RunStatus::kFailed;
   }
   db::crash_point("engine.run.downloaded");
+  const auto t_store = std::chrono::steady_clock::now();
   const std::vector<std::uint8_t> log = encode_rig_log(capture);
   store_.store_recording(run.id, db::NewRecording{.bytes = capture.recording,
                                                   .source = db::RecordingSource::kDownload,
@@ -362,6 +372,7 @@ db::RunStatus CampaignEngine::execute(const db::RunRecord& run, const seq::Campa
                                                   .expected_crc32 = capture.info.crc32,
                                                   .rig_log = log,
                                                   .rig_log_format = std::string(kRigLogFormat)});
+  times_.store_recording_s += since(t_store);
   db::crash_point("engine.run.recording_stored");
   {
     EngineEvent e = event_for(EngineEvent::Kind::kStage, &run);
@@ -385,7 +396,9 @@ db::RunStatus CampaignEngine::finish_stages(const db::RunRecord& run, bool had_f
   std::string failure = reason;
   try {
     if (!store_.load_truth(run.id) && run.kind != db::RunKind::kStatic) {
+      const auto t_truth = std::chrono::steady_clock::now();
       const auto truth = analysis::reconstruct_stored_truth(store_, run.id, config_.truth);
+      times_.truth_s += since(t_truth);
       db::crash_point("engine.run.truth_stored");
       EngineEvent e = event_for(EngineEvent::Kind::kStage, &run);
       e.detail = {{"stage", "truth"},
@@ -401,6 +414,7 @@ db::RunStatus CampaignEngine::finish_stages(const db::RunRecord& run, bool had_f
         }
       }
     }
+    const auto t_analysis = std::chrono::steady_clock::now();
     // Analyses: all of them, unless a crash left some stored (resume): then only those missing.
     analysis::StoredRunOptions options = config_.analysis;
     if (run.status == RunStatus::kAnalysed && run.kind != db::RunKind::kStatic) {
@@ -425,6 +439,7 @@ db::RunStatus CampaignEngine::finish_stages(const db::RunRecord& run, bool had_f
     } else if (run.status != RunStatus::kAnalysed) {
       analysis::analyse_stored_run(store_, run.id, options);
     }
+    times_.analysis_s += since(t_analysis);
     db::crash_point("engine.run.analysed");
     EngineEvent e = event_for(EngineEvent::Kind::kStage, &run);
     e.detail = {{"stage", "analysis"}};

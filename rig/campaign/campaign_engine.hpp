@@ -67,6 +67,14 @@ struct EngineConfig {
   std::string program_version = std::string(analysis::kPipelineProgramVersion);
 };
 
+/// Wall time the engine spent per stage (steady clock), for the benchmark and the operator.
+struct EngineStageTimes {
+  double record_s = 0.0;  // devices: configure, sync, phases, download (simulation included)
+  double store_recording_s = 0.0;
+  double truth_s = 0.0;
+  double analysis_s = 0.0;
+};
+
 struct CampaignOutcome {
   db::CampaignId campaign = 0;
   std::string uuid;
@@ -75,6 +83,7 @@ struct CampaignOutcome {
   int runs_complete = 0;
   int runs_failed = 0;  // attempts that failed (retried or not)
   int runs_skipped = 0;
+  EngineStageTimes times;
 };
 
 class CampaignEngine {
@@ -115,6 +124,7 @@ class CampaignEngine {
   StoreEventLog store_log_;
   db::DeviceIdentity devices_;
   db::CampaignRecord campaign_record_;
+  EngineStageTimes times_;
 };
 
 /// The sequence's runs as the store's run rows (kind, main rate, revolutions, record length,
