@@ -302,8 +302,25 @@ db::RunStatus CampaignEngine::execute(const db::RunRecord& run, const seq::Campa
                 {"duration_s", p.segment.duration_s}};
     emit(e);
   };
+  double phase_started_s = 0.0, phase_length_s = 0.0, last_progress_s = -1e9;
+  std::size_t readbacks = 0;
+  hooks.on_phase_start = [&, on_phase = hooks.on_phase_start](const PhaseRecord& p) {
+    phase_started_s = rig::seconds_since_start(p.t_begin);
+    phase_length_s = p.segment.duration_s;
+    on_phase(p);
+  };
   hooks.on_readback = [&](const rig::PositionReading& r) {
     if (r.busy) db::crash_point("engine.motion.readback");  // the table is turning
+    ++readbacks;
+    // Progress once a second of rig time: the phase's time left, for the console's countdown.
+    const double now = rig::seconds_since_start(r.t_host);
+    if (now - last_progress_s < 1.0) return;
+    last_progress_s = now;
+    EngineEvent e = event_for(EngineEvent::Kind::kSamples, &run);
+    e.detail = {{"readbacks", readbacks},
+                {"angle_deg", r.degrees},
+                {"phase_left_s", std::max(0.0, phase_started_s + phase_length_s - now)}};
+    emit(e);
   };
   hooks.on_download = [&](const rig::module::DownloadProgress& d) {
     db::crash_point("engine.download.progress");  // mid-download

@@ -93,6 +93,11 @@ void ConsoleProgress::on_event(const EngineEvent& e) {
                           e.reason.empty() ? "" : " — " + e.reason);
       break;
     case EngineEvent::Kind::kSamples:
+      // A countdown on a terminal only; a log gets the phase lines.
+      if (terminal_) {
+        out_ << fmt::format("{}: {:.0f}° | phase {} left{}", who, e.detail.value("angle_deg", 0.0),
+                            seq::format_duration(e.detail.value("phase_left_s", 0.0)), eta);
+      }
       break;
   }
   out_.flush();
