@@ -349,7 +349,9 @@ db::RunStatus CampaignEngine::execute(const db::RunRecord& run, const seq::Campa
   };
 
   RecorderOptions options = config_.recorder;
-  const std::string name = fmt::format("R{:07d}", run.run_number);
+  // Unique on the module's card across databases: a new database with an old card must not meet
+  // an "already exists" (the run's uuid is random on hardware, seeded in simulation).
+  const std::string name = fmt::format("R{:06d}-{}", run.run_number, run.uuid.substr(0, 8));
   const auto t_record = std::chrono::steady_clock::now();
   RunCapture capture = record_run(loop_, table_, module_, campaign, index, name, options, hooks);
   times_.record_s += since(t_record);

@@ -242,7 +242,11 @@ TEST(RigSimOverPty, ModuleRecordsAndDownloadsOverItsOwnPty) {
 // the whole campaign through the real serial path (Asio serial ports on pty slaves), with the
 // rig configuration naming the ports as at the bench.
 TEST(RigSimOverPty, SmokeCampaignRunsOverRealSerialPorts) {
-  Child sim({IMURIG_RIG_EXE, "sim", "--time-scale", "20", "--seed", "3"});
+  const auto dir = std::filesystem::path(::testing::TempDir()) / "imurig_pty_campaign";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  Child sim({IMURIG_RIG_EXE, "sim", "--time-scale", "20", "--seed", "3", "--sd-dir",
+             (dir / "sd").string()});
   std::string table_url, module_url;
   for (std::string line = sim.read_line(); !line.empty(); line = sim.read_line()) {
     if (line.rfind("turntable serial:", 0) == 0) table_url = line.substr(10);
@@ -251,9 +255,6 @@ TEST(RigSimOverPty, SmokeCampaignRunsOverRealSerialPorts) {
   }
   ASSERT_FALSE(table_url.empty());
   ASSERT_FALSE(module_url.empty());
-  const auto dir = std::filesystem::path(::testing::TempDir()) / "imurig_pty_campaign";
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
   {
     std::ofstream rig_toml(dir / "rig.toml");
     rig_toml << "[turntable]\nport = \"" << table_url << "\"\n[module]\nport = \"" << module_url
