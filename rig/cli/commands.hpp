@@ -18,4 +18,15 @@ struct CommandRegistration {
 // Adds every registered command to the app, in registration order.
 void add_registered_commands(CLI::App& app);
 
+/// Thrown by a command that finished its work but must exit non-zero without an error message
+/// (e.g. `rig compare --limits` when a limit fails: exit status 1). main() returns code().
+class CommandExit {
+ public:
+  explicit CommandExit(int code) : code_(code) {}
+  int code() const noexcept { return code_; }
+
+ private:
+  int code_;
+};
+
 }  // namespace imurig::cli

@@ -14,6 +14,8 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
+  } catch (const imurig::cli::CommandExit& e) {
+    return e.code();
   } catch (const std::exception& e) {
     std::cerr << "rig: error: " << e.what() << '\n';
     return 2;

@@ -48,8 +48,9 @@ OutputFormat parse_output_format(std::string_view text) {
   if (text == "table") return OutputFormat::kTable;
   if (text == "csv") return OutputFormat::kCsv;
   if (text == "json") return OutputFormat::kJson;
+  if (text == "jsonl") return OutputFormat::kJsonLines;
   throw std::invalid_argument("--format: '" + std::string(text) +
-                              "' is not one of table, csv, json");
+                              "' is not one of table, csv, json, jsonl");
 }
 
 Cell number_or_missing(double value) {
@@ -75,6 +76,9 @@ void ResultTable::write(std::ostream& out, OutputFormat format) const {
       return;
     case OutputFormat::kJson:
       write_json(out);
+      return;
+    case OutputFormat::kJsonLines:
+      write_json_lines(out);
       return;
   }
 }
@@ -121,25 +125,31 @@ void ResultTable::write_csv(std::ostream& out) const {
   }
 }
 
+nlohmann::ordered_json ResultTable::row_object(const std::vector<Cell>& row) const {
+  nlohmann::ordered_json object = nlohmann::ordered_json::object();
+  for (std::size_t c = 0; c < row.size(); ++c) {
+    const Cell& cell = row[c];
+    if (std::holds_alternative<std::string>(cell)) {
+      object[columns_[c].name] = std::get<std::string>(cell);
+    } else if (std::holds_alternative<double>(cell)) {
+      object[columns_[c].name] = std::get<double>(cell);
+    } else if (std::holds_alternative<std::int64_t>(cell)) {
+      object[columns_[c].name] = std::get<std::int64_t>(cell);
+    } else {
+      object[columns_[c].name] = nullptr;
+    }
+  }
+  return object;
+}
+
 void ResultTable::write_json(std::ostream& out) const {
   nlohmann::ordered_json array = nlohmann::ordered_json::array();
-  for (const auto& row : rows_) {
-    nlohmann::ordered_json object = nlohmann::ordered_json::object();
-    for (std::size_t c = 0; c < row.size(); ++c) {
-      const Cell& cell = row[c];
-      if (std::holds_alternative<std::string>(cell)) {
-        object[columns_[c].name] = std::get<std::string>(cell);
-      } else if (std::holds_alternative<double>(cell)) {
-        object[columns_[c].name] = std::get<double>(cell);
-      } else if (std::holds_alternative<std::int64_t>(cell)) {
-        object[columns_[c].name] = std::get<std::int64_t>(cell);
-      } else {
-        object[columns_[c].name] = nullptr;
-      }
-    }
-    array.push_back(std::move(object));
-  }
+  for (const auto& row : rows_) array.push_back(row_object(row));
   out << array.dump(2) << '\n';
+}
+
+void ResultTable::write_json_lines(std::ostream& out) const {
+  for (const auto& row : rows_) out << row_object(row).dump() << '\n';
 }
 
 }  // namespace imurig::io

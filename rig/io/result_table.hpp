@@ -1,7 +1,8 @@
 // A table of results rendered as an aligned text table, CSV or JSON: the one output path of every
-// `rig` command that prints results (`--format table|csv|json`). JSON is an array of objects keyed
-// by column name, numbers as numbers (shortest round-trip), missing values as null: stable for
-// scripts.
+// `rig` command that prints results (`--format table|csv|json|jsonl`). JSON is an array of objects
+// keyed by column name, numbers as numbers (shortest round-trip), missing values as null: stable
+// for scripts. JSON lines (jsonl) is the same objects, one per line, for streaming tools (jq -c,
+// pandas read_json(lines=True)).
 #pragma once
 
 #include <cstdint>
@@ -12,11 +13,14 @@
 #include <variant>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 namespace imurig::io {
 
-enum class OutputFormat { kTable, kCsv, kJson };
+enum class OutputFormat { kTable, kCsv, kJson, kJsonLines };
 
-/// Parses "table", "csv" or "json"; throws std::invalid_argument naming the value otherwise.
+/// Parses "table", "csv", "json" or "jsonl"; throws std::invalid_argument naming the value
+/// otherwise.
 OutputFormat parse_output_format(std::string_view text);
 
 using Cell = std::variant<std::monostate, std::string, double, std::int64_t>;
@@ -40,8 +44,11 @@ class ResultTable {
   void write_table(std::ostream& out) const;
   void write_csv(std::ostream& out) const;
   void write_json(std::ostream& out) const;
+  void write_json_lines(std::ostream& out) const;
 
  private:
+  nlohmann::ordered_json row_object(const std::vector<Cell>& row) const;
+
   std::vector<Column> columns_;
   std::vector<std::vector<Cell>> rows_;
 };

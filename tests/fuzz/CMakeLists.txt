@@ -24,8 +24,16 @@ set(FUZZ_recording_decoder_SOURCES ${PROJECT_SOURCE_DIR}/rig/module/recording_de
 set(FUZZ_recording_decoder_LIBS imurig_firmware_protocol Eigen3::Eigen fmt::fmt)
 set(FUZZ_recording_csv_SOURCES ${PROJECT_SOURCE_DIR}/rig/io/recording_csv.cpp
   ${PROJECT_SOURCE_DIR}/rig/io/float_format.cpp ${PROJECT_SOURCE_DIR}/rig/io/text_file.cpp)
-set(FUZZ_recording_csv_LIBS imurig_estimators)
-set(FUZZ_sequence_parser_LIBS imurig_sequences)
+# Of the estimators these two need only the quaternion helpers (q_enu_ned, from_euler_zyx): the
+# sources are named so that the fuzz build never compiles the whole estimator library (its
+# eigen-solver files take minutes each under clang + ASan).
+set(FUZZ_recording_csv_SOURCES ${FUZZ_recording_csv_SOURCES}
+  ${PROJECT_SOURCE_DIR}/estimators/quaternion.cpp)
+set(FUZZ_recording_csv_LIBS Eigen3::Eigen)
+file(GLOB FUZZ_sequence_parser_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/sequences/*.cpp)
+list(APPEND FUZZ_sequence_parser_SOURCES ${PROJECT_SOURCE_DIR}/estimators/quaternion.cpp)
+set(FUZZ_sequence_parser_LIBS tomlplusplus::tomlplusplus fmt::fmt Eigen3::Eigen)
+set(FUZZ_sequence_parser_DEFINES IMURIG_SEQUENCES_DIR="${PROJECT_SOURCE_DIR}/sequences")
 set(FUZZ_zaber_codec_SOURCES ${PROJECT_SOURCE_DIR}/rig/devices/turntable/zaber_codec.cpp
   ${PROJECT_SOURCE_DIR}/rig/devices/turntable/zaber_errors.cpp
   ${PROJECT_SOURCE_DIR}/rig/devices/turntable/turntable.cpp
@@ -39,7 +47,8 @@ foreach(source ${IMURIG_FUZZ_SOURCES})
   string(REGEX REPLACE "^fuzz_" "" name ${target})
   add_executable(${target} ${source} ${FUZZ_${name}_SOURCES})
   target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR})
-  target_compile_definitions(${target} PRIVATE BOOST_ASIO_NO_DEPRECATED BOOST_ASIO_DISABLE_TIMERFD)
+  target_compile_definitions(${target} PRIVATE BOOST_ASIO_NO_DEPRECATED BOOST_ASIO_DISABLE_TIMERFD
+    ${FUZZ_${name}_DEFINES})
   target_compile_options(${target} PRIVATE -fsanitize=fuzzer)
   target_link_options(${target} PRIVATE -fsanitize=fuzzer)
   if(DEFINED FUZZ_${name}_LIBS)

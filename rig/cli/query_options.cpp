@@ -1,0 +1,86 @@
+#include "rig/cli/query_options.hpp"
+
+#include <filesystem>
+#include <sstream>
+#include <stdexcept>
+
+namespace imurig::cli {
+namespace {
+
+std::optional<std::string> optional_text(const std::string& s) {
+  if (s.empty()) return std::nullopt;
+  return s;
+}
+
+// "--status failed,interrupted" and "--status failed --status interrupted" both work.
+std::vector<std::string> split_commas(const std::vector<std::string>& values) {
+  std::vector<std::string> out;
+  for (const std::string& v : values) {
+    std::stringstream in(v);
+    std::string part;
+    while (std::getline(in, part, ',')) {
+      if (!part.empty()) out.push_back(part);
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+results::RunFilter FilterOptions::to_filter() const {
+  results::RunFilter f;
+  f.since = optional_text(since);
+  f.until = optional_text(until);
+  f.campaign = optional_text(campaign);
+  f.sequence = optional_text(sequence);
+  if (!rate.empty()) results::parse_rate_filter(rate, f);
+  f.module_serial = optional_text(module);
+  f.module_firmware = optional_text(firmware);
+  f.sensor_firmware = optional_text(sensor_firmware);
+  f.statuses = split_commas(statuses);
+  f.kind = optional_text(kind);
+  f.latest_attempt_only = latest;
+  f.estimators = split_commas(estimators);
+  f.init_mode = optional_text(init);
+  for (const std::string& w : where) f.metrics.push_back(results::parse_metric_condition(w));
+  results::validate(f);
+  return f;
+}
+
+void add_filter_options(CLI::App& cmd, FilterOptions& o) {
+  cmd.add_option("--db", o.db, "Results database")->capture_default_str();
+  cmd.add_option("--since", o.since, "Runs started at or after (ISO 8601 UTC: 2026-03-01)");
+  cmd.add_option("--until", o.until, "Runs started before (ISO 8601 UTC)");
+  cmd.add_option("--campaign", o.campaign, "Campaign name, #id or uuid prefix");
+  cmd.add_option("--sequence", o.sequence, "Sequence file (path or name) or SHA-256 prefix");
+  cmd.add_option("--rate", o.rate, "Commanded rate in deg/s (90) or range (18:90, 90:)");
+  cmd.add_option("--module", o.module, "Module serial");
+  cmd.add_option("--firmware", o.firmware, "Module firmware version");
+  cmd.add_option("--sensor-firmware", o.sensor_firmware, "Sensor (BNO055) firmware revision");
+  cmd.add_option("--status", o.statuses,
+                 "Run status (pending, running, recorded, analysed, complete, failed, "
+                 "interrupted, skipped; comma-separated or repeated)");
+  cmd.add_option("--kind", o.kind, "rotation or static");
+  cmd.add_flag("--latest", o.latest, "Only the newest attempt of each campaign slot");
+  cmd.add_option("--estimator", o.estimators, "Estimator (comma-separated or repeated)");
+  cmd.add_option("--init", o.init, "Init mode: paper or aligned");
+  cmd.add_option("--where", o.where,
+                 "Metric threshold on the same analysis, e.g. total_error_rmse_deg<2 (repeatable)");
+}
+
+void add_format_option(CLI::App& cmd, std::string& format) {
+  cmd.add_option("--format", format, "Output format")
+      ->check(CLI::IsMember({"table", "csv", "json", "jsonl"}))
+      ->capture_default_str();
+}
+
+db::Store open_results_database(const std::string& path) {
+  if (!std::filesystem::exists(path)) {
+    throw std::runtime_error("--db " + path + ": no such database");
+  }
+  db::StoreOptions options;
+  options.open.read_only = true;
+  return db::Store(path, options);
+}
+
+}  // namespace imurig::cli
