@@ -83,6 +83,11 @@ ReportTarget resolve_report_target(db::Store& store, std::string_view spec) {
                              " for the campaign or a longer uuid prefix");
   }
   if (run) return *run;
+  // An ambiguous run prefix that is also a campaign's is not settled by guessing the campaign.
+  if (campaign && run_error.find("ambiguous") != std::string::npos) {
+    throw std::runtime_error(run_error + "; it also names " + describe_campaign(*campaign) +
+                             " (write campaign:" + std::to_string(campaign->id) + ")");
+  }
   if (campaign) return *campaign;
   throw std::runtime_error(run_error + "; no campaign has that uuid prefix or name either");
 }

@@ -172,6 +172,20 @@ TEST_F(ReportTest, ReportTargetsResolveAndAmbiguityIsAnError) {
   EXPECT_NE(e.find("ambiguous"), std::string::npos) << e;
   EXPECT_NE(e.find("campaign " + std::to_string(c.id)), std::string::npos) << e;
   EXPECT_NE(e.find("campaign " + std::to_string(again.campaign_id)), std::string::npos) << e;
+
+  // A campaign named like a run number: the bare argument names both, campaign:<id> settles it.
+  db::NewCampaign named;
+  named.name = std::to_string(run.run_number);
+  named.program_version = "imurig test";
+  const db::CreatedCampaign third = store_->create_campaign(named, {});
+  const std::string both = error_of(named.name);
+  EXPECT_NE(both.find("names both run " + std::to_string(run.run_number)), std::string::npos)
+      << both;
+  EXPECT_NE(both.find("campaign:" + std::to_string(third.id)), std::string::npos) << both;
+  EXPECT_EQ(std::get<db::CampaignRecord>(
+                resolve_report_target(*store_, "campaign:" + std::to_string(third.id)))
+                .id,
+            third.id);
 }
 
 TEST(CampaignReportTest, CampaignPageLinksEveryRunAndPlotsRmseAgainstRate) {
