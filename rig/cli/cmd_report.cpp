@@ -79,7 +79,7 @@ void add_report_command(CLI::App& app) {
                   "Only these estimators (comma-separated or repeated; default: every one)")
       ->delimiter(',');
   cmd->add_option("--threads", options->threads,
-                  "Workers for recomputed estimates (0: one per core)")
+                  "Workers for recomputed estimates and figure rendering (0: one per core)")
       ->capture_default_str();
   cmd->callback([options] { run_report(*options); });
 }

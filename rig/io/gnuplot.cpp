@@ -178,7 +178,9 @@ void run_gnuplot(const fs::path& script_file, const fs::path& working_dir) {
   const std::string program = gnuplot_program();
   int err_pipe[2];   // gnuplot's stderr
   int exec_pipe[2];  // errno of a failed exec (close-on-exec: EOF on success)
-  if (::pipe(err_pipe) != 0)
+  // Close-on-exec (dup2 onto stderr clears it in the child): a gnuplot started by another thread
+  // at the same time must not inherit this pipe, or our read would wait for it to exit too.
+  if (::pipe2(err_pipe, O_CLOEXEC) != 0)
     fail("cannot start gnuplot: pipe: " + std::string(std::strerror(errno)));
   if (::pipe2(exec_pipe, O_CLOEXEC) != 0) {
     ::close(err_pipe[0]);

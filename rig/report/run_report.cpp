@@ -2,8 +2,12 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <atomic>
+#include <exception>
 #include <optional>
 #include <string>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -21,7 +25,9 @@ namespace imurig::report {
 namespace fs = std::filesystem;
 namespace {
 
-// Renders `spec` to dir/<sub>/<stem>.{dat,gp,png,svg} and returns the figure's HTML.
+// Queues `spec` for dir/<sub>/<stem>.{dat,gp,png,svg} and returns the figure's HTML at once;
+// render_all() then runs gnuplot for every queued figure on worker threads (gnuplot is the
+// report's main cost, one process per figure), adding the files to `out` in queue order.
 class FigureWriter {
  public:
   FigureWriter(fs::path dir, std::string sub, const ReportOptions& options, ReportOutput& out)
@@ -29,10 +35,8 @@ class FigureWriter {
     fs::create_directories(dir_ / sub_);
   }
 
-  std::string figure(const io::PlotSpec& spec, const std::string& stem,
-                     const std::string& caption) {
-    const io::PlotFiles files = io::render_plot(spec, dir_ / sub_ / stem);
-    out_.files.insert(out_.files.end(), {files.data, files.script, files.png, files.svg});
+  std::string figure(io::PlotSpec spec, const std::string& stem, const std::string& caption) {
+    jobs_.push_back({std::move(spec), dir_ / sub_ / stem});
     const std::string src = sub_ + "/" + stem + "." + std::string(extension(options_.format));
     const std::string other =
         sub_ + "/" + stem + (options_.format == ImageFormat::kPng ? ".svg" : ".png");
@@ -42,11 +46,46 @@ class FigureWriter {
            html_escape(sub_ + "/" + stem + ".gp") + "\">gnuplot script</a></p>\n";
   }
 
+  /// Throws the first error (in queue order) after every worker has finished.
+  void render_all() {
+    std::vector<io::PlotFiles> files(jobs_.size());
+    std::vector<std::exception_ptr> errors(jobs_.size());
+    std::atomic<std::size_t> next{0};
+    auto work = [&] {
+      for (std::size_t i = next++; i < jobs_.size(); i = next++) {
+        try {
+          files[i] = io::render_plot(jobs_[i].spec, jobs_[i].stem);
+        } catch (...) {
+          errors[i] = std::current_exception();
+        }
+      }
+    };
+    unsigned threads =
+        options_.threads != 0 ? options_.threads : std::thread::hardware_concurrency();
+    threads = std::max(1u, std::min(threads, static_cast<unsigned>(jobs_.size())));
+    std::vector<std::thread> workers;
+    for (unsigned t = 1; t < threads; ++t) workers.emplace_back(work);
+    work();
+    for (std::thread& w : workers) w.join();
+    for (const std::exception_ptr& e : errors) {
+      if (e) std::rethrow_exception(e);
+    }
+    for (const io::PlotFiles& f : files) {
+      out_.files.insert(out_.files.end(), {f.data, f.script, f.png, f.svg});
+    }
+    jobs_.clear();
+  }
+
  private:
+  struct Job {
+    io::PlotSpec spec;
+    fs::path stem;
+  };
   fs::path dir_;
   std::string sub_;
   const ReportOptions& options_;
   ReportOutput& out_;
+  std::vector<Job> jobs_;
 };
 
 std::string rotation_figures(const RunReportData& d, FigureWriter& fig) {
@@ -151,6 +190,7 @@ void write_run_page(db::Store& store, const db::RunRecord& run, const fs::path& 
         html_table(metrics_table(d.series));
     body += "<h2>Figures</h2>\n" + rotation_figures(d, fig);
   }
+  fig.render_all();
   const fs::path page = dir / page_name;
   io::write_text_file(page, html_page(title, body));
   out.pages.push_back(page);
