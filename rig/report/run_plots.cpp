@@ -2,6 +2,7 @@
 
 #include <array>
 #include <cmath>
+#include <limits>
 
 #include "estimators/quaternion.hpp"
 #include "estimators/types.hpp"
@@ -41,6 +42,17 @@ std::int64_t first_time(std::span<const est::TruthSample> truth,
   return 0;
 }
 
+// Appends (x, y), with an undefined point first where the angle wraps across ±180°: gnuplot
+// breaks the line there instead of drawing a vertical stroke through the plot.
+void push_angle(io::PlotSeries& s, double x, double y_deg) {
+  if (!s.y.empty() && std::isfinite(s.y.back()) && std::abs(y_deg - s.y.back()) > 180.0) {
+    s.x.push_back(x);
+    s.y.push_back(std::numeric_limits<double>::quiet_NaN());
+  }
+  s.x.push_back(x);
+  s.y.push_back(y_deg);
+}
+
 constexpr std::array<const char*, 3> kAxisNames = {"x", "y", "z"};
 constexpr std::array<const char*, 3> kAxisColors = {"#d62728", "#2ca02c", "#1f77b4"};
 
@@ -62,8 +74,8 @@ io::PlotSpec attitude_plot(AttitudeAngle angle, std::span<const est::TruthSample
     s.color = line_color(i);
     const std::size_t k = stride_of(lines[i].estimates.size());
     for (std::size_t j = 0; j < lines[i].estimates.size(); j += k) {
-      s.x.push_back(seconds_from(lines[i].estimates[j].t_ns, t0));
-      s.y.push_back(angle_deg(angle, lines[i].estimates[j].q_wb));
+      push_angle(s, seconds_from(lines[i].estimates[j].t_ns, t0),
+                 angle_deg(angle, lines[i].estimates[j].q_wb));
     }
     spec.series.push_back(std::move(s));
   }
@@ -74,8 +86,7 @@ io::PlotSpec attitude_plot(AttitudeAngle angle, std::span<const est::TruthSample
   t.line_width = 2.0;
   const std::size_t k = stride_of(truth.size());
   for (std::size_t j = 0; j < truth.size(); j += k) {
-    t.x.push_back(seconds_from(truth[j].t_ns, t0));
-    t.y.push_back(angle_deg(angle, truth[j].q_wb));
+    push_angle(t, seconds_from(truth[j].t_ns, t0), angle_deg(angle, truth[j].q_wb));
   }
   spec.series.push_back(std::move(t));
   return spec;
