@@ -17,7 +17,8 @@ h3{font-size:1.05em}table{border-collapse:collapse;margin:.6em 0;font-size:.85em
 th,td{border:1px solid #bbb;padding:.2em .5em;text-align:right}th{background:#eee}
 td:first-child,th:first-child{text-align:left}figure{display:inline-block;margin:.5em;vertical-align:top}
 figure img{max-width:560px;border:1px solid #ddd}figcaption{font-size:.8em;max-width:560px}
-.note{font-size:.85em;color:#555}nav a{margin-right:1em})";
+.note{font-size:.85em;color:#555}nav a{margin-right:1em}.kv td{text-align:left}
+.wide{overflow-x:auto})";
 
 }  // namespace
 
@@ -59,7 +60,7 @@ std::string cell_text(const io::Cell& cell, int precision) {
 }
 
 std::string html_table(const io::ResultTable& table) {
-  std::string out = "<table>\n<tr>";
+  std::string out = "<div class=\"wide\"><table>\n<tr>";
   for (const io::Column& c : table.columns()) out += "<th>" + html_escape(c.name) + "</th>";
   out += "</tr>\n";
   for (const std::vector<io::Cell>& row : table.rows()) {
@@ -69,11 +70,11 @@ std::string html_table(const io::ResultTable& table) {
     }
     out += "</tr>\n";
   }
-  return out + "</table>\n";
+  return out + "</table></div>\n";
 }
 
 std::string html_key_values(const std::vector<std::pair<std::string, std::string>>& rows) {
-  std::string out = "<table>\n";
+  std::string out = "<table class=\"kv\">\n";
   for (const auto& [key, value] : rows) {
     out += "<tr><th>" + html_escape(key) + "</th><td>" + html_escape(value) + "</td></tr>\n";
   }
