@@ -6,6 +6,7 @@
 
 #include "db/metric_rows.hpp"
 #include "db/sqlite.hpp"
+#include "rig/analysis/recorded_samples.hpp"
 #include "rig/analysis/run_estimators.hpp"
 
 namespace imurig::analysis {
@@ -102,9 +103,6 @@ StoredAnalysis analyse_stored_run(db::Store& store, db::RunId id, const StoredRu
     throw PipelineError(who + " has no recording (status " +
                         std::string(db::to_string(out.run.status)) + ")");
   }
-  if (recording->pruned) {
-    throw PipelineError(who + ": its recording bytes were pruned; it cannot be re-analysed");
-  }
   out.is_static = out.run.kind == db::RunKind::kStatic;
   std::optional<db::TruthRecord> truth;
   if (!out.is_static) {
@@ -117,12 +115,10 @@ StoredAnalysis analyse_stored_run(db::Store& store, db::RunId id, const StoredRu
   out.times.load_s = seconds_since(start);
 
   start = Clock::now();
-  const module::DecodedRecording decoded = module::decode_recording(recording->bytes);
+  // A module recording file or an imported samples CSV (recorded_samples.hpp); pruned bytes and
+  // recordings without samples are refused there.
+  const module::DecodedRecording decoded = decode_stored_recording(*recording, who);
   out.times.decode_s = seconds_since(start);
-  if (!decoded.has_header() || decoded.imu.gyr.empty()) {
-    throw PipelineError(who + ": the recording does not decode to samples (" +
-                        module::describe(decoded.report) + ")");
-  }
 
   PipelineOptions pipeline = options.pipeline;
   if (options.store_estimates) pipeline.keep_estimates = true;

@@ -1,0 +1,87 @@
+// `rig import FILE.csv|FILE.bin --db FILE [--name NAME] [--campaign NAME] [--kind rotation|static]
+// [--rate DPS] [--truth truth.csv] [--analyze]`: a recording made elsewhere as a new run
+// (rig/exchange/run_import.hpp, docs/exchange.md). Prints the new run's number and uuid. With
+// --analyze the pipeline runs at once (a rotation run needs --truth) and the run is complete;
+// without it the run stays `recorded` for a later `rig analyze`.
+#include <iostream>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include "db/store.hpp"
+#include "rig/analysis/stored_run.hpp"
+#include "rig/cli/commands.hpp"
+#include "rig/exchange/run_import.hpp"
+
+namespace imurig::cli {
+namespace {
+
+struct ImportCliOptions {
+  std::string file;
+  std::string db = "rig.db";
+  std::string name;
+  std::string campaign;
+  std::string kind = "rotation";
+  double rate_dps = 0.0;
+  std::string truth;
+  bool analyze = false;
+};
+
+void run_import(const ImportCliOptions& o) {
+  exchange::ImportOptions options;
+  options.file = o.file;
+  options.name = o.name;
+  options.campaign = o.campaign;
+  options.kind = db::parse_run_kind(o.kind);
+  options.rate_dps = o.rate_dps;
+  if (!o.truth.empty()) options.truth = o.truth;
+  options.program_version = std::string(analysis::kPipelineProgramVersion);
+  if (o.analyze && options.kind == db::RunKind::kRotation && !options.truth) {
+    throw std::invalid_argument(
+        "--analyze: a rotation run needs --truth truth.csv for its metrics");
+  }
+  db::Store store(o.db);
+  const exchange::ImportResult r = exchange::import_recording(store, options);
+  std::cout << "run " << r.run.run_number << " " << r.run.uuid << "\n";
+  std::cerr << analysis::describe_run(r.run) << ": imported " << o.file << " (" << r.gyro_samples
+            << " gyro samples" << (r.truth ? ", truth stored" : ", no truth") << ") into "
+            << (r.new_campaign ? "new " : "") << "campaign " << r.campaign << "\n";
+  if (!o.analyze) {
+    if (options.kind == db::RunKind::kRotation && !r.truth) {
+      std::cerr << "  status recorded; its metrics need a truth (import again with --truth)\n";
+    }
+    return;
+  }
+  const analysis::StoredAnalysis a = analysis::analyse_stored_run(store, r.run.id, {});
+  store.mark_run_complete(r.run.id);
+  if (a.is_static) {
+    std::cerr << "  " << a.noise_models.size() << " noise models stored (Allan analysis)\n";
+  } else {
+    std::cerr << "  " << a.analyses.size() << " analyses stored\n";
+  }
+}
+
+void add_import_command(CLI::App& app) {
+  auto o = std::make_shared<ImportCliOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "import", "Add a recording made elsewhere (samples .csv or module .bin) as a new run");
+  cmd->add_option("FILE", o->file, "Samples CSV (docs/exchange.md) or module recording .bin")
+      ->required();
+  cmd->add_option("--db", o->db, "Results database")->capture_default_str();
+  cmd->add_option("--name", o->name, "Run name (default: the file's stem)");
+  cmd->add_option("--campaign", o->campaign,
+                  "Add to this import campaign (created when missing; default: a new one)");
+  cmd->add_option("--kind", o->kind, "Run kind")
+      ->check(CLI::IsMember({"rotation", "static"}))
+      ->capture_default_str();
+  cmd->add_option("--rate", o->rate_dps, "Main table rate, deg/s (informational)")
+      ->capture_default_str();
+  cmd->add_option("--truth", o->truth, "Truth CSV (the exported truth.csv layout)");
+  cmd->add_flag("--analyze", o->analyze, "Analyse the run right away (and mark it complete)");
+  cmd->callback([o] { run_import(*o); });
+}
+
+const CommandRegistration kRegistration{97, add_import_command};
+
+}  // namespace
+}  // namespace imurig::cli

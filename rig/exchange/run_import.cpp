@@ -1,0 +1,222 @@
+#include "rig/exchange/run_import.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <fstream>
+#include <iterator>
+#include <stdexcept>
+#include <vector>
+
+#include "firmware-protocol/crc32.hpp"
+#include "rig/analysis/recorded_samples.hpp"
+#include "rig/exchange/truth_csv.hpp"
+#include "rig/io/recording_csv.hpp"
+#include "rig/io/text_file.hpp"
+#include "rig/module/recording_decoder.hpp"
+
+namespace imurig::exchange {
+namespace {
+
+std::vector<std::uint8_t> read_bytes(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(path.string() + ": cannot open for reading");
+  std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),
+                                  std::istreambuf_iterator<char>());
+  if (in.bad()) throw std::runtime_error(path.string() + ": read error");
+  return bytes;
+}
+
+std::string lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+double span_s(const std::vector<TriadSample>& s) {
+  return s.size() < 2 ? 0.0 : ns_to_s(s.back().t_ns - s.front().t_ns);
+}
+
+// Devices from a recording header: the same text forms the campaign engine writes
+// (campaign_engine.cpp check_devices), the module id as hex; an all-zero id is unknown.
+db::DeviceIdentity header_devices(const fw::rec::RecordingHeader& h) {
+  db::DeviceIdentity d;
+  const bool known =
+      std::any_of(h.module_id.begin(), h.module_id.end(), [](std::uint8_t b) { return b != 0; });
+  if (known) {
+    for (std::uint8_t b : h.module_id) d.module_serial += fmt::format("{:02x}", b);
+  }
+  if (h.firmware.major != 0 || h.firmware.minor != 0 || h.firmware.patch != 0) {
+    d.module_firmware =
+        fmt::format("{}.{}.{}", h.firmware.major, h.firmware.minor, h.firmware.patch);
+  }
+  if (h.sensor.sw_revision != 0 || h.sensor.bootloader_version != 0) {
+    d.sensor_firmware =
+        fmt::format("sw {:04x} bl {:02x}", h.sensor.sw_revision, h.sensor.bootloader_version);
+  }
+  d.details = {{"recording_id", h.recording_id},
+               {"recording_name", std::string(h.name.view())},
+               {"chip_id", h.sensor.chip_id}};
+  return d;
+}
+
+}  // namespace
+
+ImportResult import_recording(db::Store& store, const ImportOptions& o) {
+  if (!(o.rate_dps >= 0.0) || !std::isfinite(o.rate_dps)) {
+    throw std::invalid_argument("--rate " + std::to_string(o.rate_dps) +
+                                ": must be a finite number >= 0");
+  }
+  if (o.kind == db::RunKind::kStatic && o.truth) {
+    throw std::invalid_argument("--truth: a static run has no truth (Allan analysis only)");
+  }
+  const std::string file_name = o.file.filename().string();
+  const std::string ext = lower(o.file.extension().string());
+  if (ext != ".bin" && ext != ".csv") {
+    throw std::runtime_error(o.file.string() +
+                             ": unknown file type (expected a module recording .bin or a samples "
+                             ".csv)");
+  }
+  const std::vector<std::uint8_t> bytes = read_bytes(o.file);
+
+  // ---- decode and check everything before the first write ----------------------------------
+  db::NewRecording rec;
+  rec.source = db::RecordingSource::kImport;
+  rec.file_name = file_name;
+  rec.bytes = bytes;
+  rec.expected_crc32 = fw::crc32(bytes);
+  db::DeviceIdentity devices;
+  ImuRecording imu;
+  if (ext == ".bin") {
+    module::DecodedRecording d = module::decode_recording(bytes);
+    if (!d.has_header() || d.imu.gyr.empty()) {
+      throw std::runtime_error(o.file.string() +
+                               ": not a module recording file that decodes to samples (" +
+                               module::describe(d.report) + "); nothing stored");
+    }
+    rec.format_version = d.header.format_version;
+    rec.decode_summary = {{"format", "module-recording"},
+                          {"report", module::describe(d.report)},
+                          {"complete", d.report.complete()},
+                          {"imu_records", d.report.imu_records},
+                          {"mag_records", d.report.mag_records},
+                          {"blocks_bad", d.report.blocks_bad},
+                          {"dropped_imu_samples", d.report.dropped_imu_samples}};
+    devices = header_devices(d.header);
+    imu = std::move(d.imu);
+  } else {
+    const std::string_view text(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+    imu = io::parse_recording_csv(text, o.file.string());  // errors: file:line
+    if (imu.gyr.empty()) {
+      throw std::runtime_error(o.file.string() + ": no gyro samples; nothing stored");
+    }
+    rec.format_version = 1;
+    rec.decode_summary = {{"format", std::string(analysis::kSamplesCsvFormat)},
+                          {"version", 1},
+                          {"gyr", imu.gyr.size()},
+                          {"acc", imu.acc.size()},
+                          {"mag", imu.mag.size()}};
+  }
+  // The stored bytes must give back exactly these samples (the pipeline decodes them again).
+  {
+    db::RecordingRecord check;
+    check.file_name = o.file.string();
+    check.decode_summary = rec.decode_summary;
+    check.bytes = bytes;
+    (void)analysis::decode_stored_recording(check, o.file.string());
+  }
+
+  std::optional<TruthFile> truth;
+  if (o.truth) {
+    const std::string tname = o.truth->string();
+    truth = parse_truth_csv(io::read_text_file(*o.truth), tname);
+    if (truth->series.size() != imu.gyr.size()) {
+      throw std::runtime_error(tname + ": " + std::to_string(truth->series.size()) +
+                               " truth rows, but the recording has " +
+                               std::to_string(imu.gyr.size()) +
+                               " gyro samples (one truth row per gyro sample is needed)");
+    }
+    for (std::size_t i = 0; i < imu.gyr.size(); ++i) {
+      if (truth->series[i].t_ns != imu.gyr[i].t_ns) {
+        std::string a, b;
+        io::append_time_s(a, truth->series[i].t_ns);
+        io::append_time_s(b, imu.gyr[i].t_ns);
+        throw std::runtime_error(tname + ": truth row " + std::to_string(i + 1) + " at t_s " + a +
+                                 " is not at the recording's gyro sample time " + b);
+      }
+    }
+    if (truth->meta.contains("summary") && !truth->meta.at("summary").is_object()) {
+      throw std::runtime_error(tname + ": imurig-truth 'summary' is not an object");
+    }
+  }
+
+  // ---- store -----------------------------------------------------------------------------
+  db::NewRun run;
+  run.name = o.name.empty() ? o.file.stem().string() : o.name;
+  run.kind = o.kind;
+  run.rate_dps = o.kind == db::RunKind::kStatic ? 0.0 : o.rate_dps;
+  run.record_s = span_s(imu.gyr);
+  run.plan = {{"imported_from", file_name}};
+
+  ImportResult out;
+  out.gyro_samples = imu.gyr.size();
+  const std::string campaign_name = o.campaign.empty() ? "import " + file_name : o.campaign;
+  std::optional<db::CampaignRecord> existing;
+  if (!o.campaign.empty()) {
+    for (const db::CampaignRecord& c : store.campaigns()) {  // newest first
+      if (c.name == o.campaign) {
+        if (c.rig_kind != db::RigKind::kImport) {
+          throw std::runtime_error("--campaign " + o.campaign +
+                                   ": a campaign of that name exists and is not an import (" +
+                                   std::string(db::to_string(c.rig_kind)) + ")");
+        }
+        existing = c;
+        break;
+      }
+    }
+  }
+  db::RunId run_id = 0;
+  if (existing) {
+    out.campaign = existing->id;
+    run_id = store.add_run(existing->id, run);
+  } else {
+    db::NewCampaign c;
+    c.name = campaign_name;
+    c.rig_kind = db::RigKind::kImport;
+    c.sequence_path = o.file.string();
+    c.notes = "imported with rig import";
+    c.program_version = o.program_version;
+    const db::CreatedCampaign created = store.create_campaign(c, std::span(&run, 1));
+    out.campaign = created.id;
+    out.new_campaign = true;
+    run_id = created.run_ids.front();
+  }
+  store.mark_run_started(run_id, devices);
+  store.store_recording(run_id, rec);
+  if (truth) {
+    nlohmann::json summary =
+        truth->meta.contains("summary") ? truth->meta.at("summary") : nlohmann::json::object();
+    summary["imported_from"] = o.truth->filename().string();
+    if (truth->meta.contains("method")) summary["original_method"] = truth->meta.at("method");
+    db::NewTruth t;
+    t.method = "import";
+    if (truth->meta.contains("flags") && truth->meta.at("flags").is_array()) {
+      for (const auto& f : truth->meta.at("flags")) {
+        if (f.is_string()) t.flags.push_back(f.get<std::string>());
+      }
+    }
+    t.series = truth->series;
+    if (truth->meta.contains("max_deviation_deg") &&
+        truth->meta.at("max_deviation_deg").is_number()) {
+      t.max_deviation_deg = truth->meta.at("max_deviation_deg").get<double>();
+    }
+    t.summary = summary;
+    t.program_version = o.program_version;
+    out.truth = store.store_truth(run_id, t);
+  }
+  out.run = *store.run(run_id);
+  return out;
+}
+
+}  // namespace imurig::exchange

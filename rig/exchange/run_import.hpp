@@ -1,0 +1,47 @@
+// `rig import`: a recording made elsewhere joins the database as a run (docs/exchange.md):
+//  - FILE.bin (any case): a module recording file copied from the SD card. The exact bytes are
+//    stored (RecordingSource::kImport, CRC-32 computed and checked by the store); the file must
+//    decode (header and gyro samples) or it is refused before anything is stored. Devices (module
+//    id, firmware, BNO055 revision) come from its header.
+//  - FILE.csv: the samples CSV layout (rig/io/recording_csv.hpp). The exact text is stored, marked
+//    decode_summary {"format": "imurig-samples-csv"} so the pipeline parses it
+//    (rig/analysis/recorded_samples.hpp); format_version 1 is that layout's version.
+// Each import adds one run to a campaign of RigKind::kImport: a new one (named by `campaign`, or
+// "import <file name>"), or the newest import campaign of that name when one exists. The truth
+// (truth_csv.hpp layout, method "import") must have one sample per gyro sample at the same time
+// stamps; its summary (reference field b0) comes from the file's "# imurig-truth" line.
+// Everything is read and checked before the first write, so a refused import stores nothing.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include "db/store.hpp"
+
+namespace imurig::exchange {
+
+struct ImportOptions {
+  std::filesystem::path file;  // .bin or .csv
+  std::string name;            // run name; empty: the file's stem
+  std::string campaign;        // empty: a new campaign "import <file name>"
+  db::RunKind kind = db::RunKind::kRotation;
+  double rate_dps = 0.0;  // main table rate, informational (0: unknown / static)
+  std::optional<std::filesystem::path> truth;
+  std::string program_version = "imurig 0.1.0";
+};
+
+struct ImportResult {
+  db::RunRecord run;  // as stored (status recorded)
+  db::CampaignId campaign = 0;
+  bool new_campaign = false;
+  std::optional<db::TruthId> truth;
+  std::size_t gyro_samples = 0;
+};
+
+/// Throws std::runtime_error naming the file (and the line for CSV) when it cannot be read, has
+/// an unknown extension, does not decode or parse, or the truth does not match the gyro samples;
+/// std::invalid_argument for options (a static run with a truth, a negative rate).
+ImportResult import_recording(db::Store& store, const ImportOptions& options);
+
+}  // namespace imurig::exchange

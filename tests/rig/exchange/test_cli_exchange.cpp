@@ -1,0 +1,128 @@
+// `rig export` and `rig import` through the built binary: export a run, import its samples and
+// truth into a new database with --analyze (the metrics equal the original's, via the metrics
+// CSVs), the non-empty --out refusal, a static run's Kalibr YAML, the campaign export, and an
+// imported run without truth that `rig analyze` refuses with a clear message.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <string>
+
+#include "db/store.hpp"
+#include "rig/analysis/stored_run.hpp"
+#include "tests/rig/analysis/stored_run_fixture.hpp"
+#include "tests/rig/exchange/exchange_test_support.hpp"
+
+namespace imurig::exchange {
+namespace {
+
+using namespace testing;
+
+struct Result {
+  int exit_code;
+  std::string output;
+};
+
+Result run_rig(const std::string& args) {
+  const fs::path log =
+      fs::temp_directory_path() / ("rig_cli_exchange_" + std::to_string(::getpid()) + ".log");
+  const std::string command =
+      std::string(IMURIG_RIG_EXE) + " " + args + " > " + log.string() + " 2>&1";
+  const int status = std::system(command.c_str());
+  const std::string text = slurp(log);
+  fs::remove(log);
+  return {WEXITSTATUS(status), text};
+}
+
+// metrics.csv without its analysis-id column, so databases with other ids compare.
+std::string metrics_without_ids(const std::string& text) {
+  std::string out;
+  std::size_t pos = 0;
+  while (pos < text.size()) {
+    const std::size_t nl = text.find('\n', pos);
+    const std::string line = text.substr(pos, nl - pos);
+    out += line.substr(line.find(',') + 1) + "\n";
+    pos = nl + 1;
+  }
+  return out;
+}
+
+TEST(CliExchange, ExportImportAnalyzeReproducesTheMetrics) {
+  const fs::path dir = fresh_dir("cli");
+  const fs::path db = dir / "rig.db";
+  {
+    db::Store store(db);
+    const db::RunId run = analysis::testing::store_simulated(
+                              store, analysis::testing::turning_recording(), "rate-90",
+                              db::RunKind::kRotation, 90.0, 2.0, analysis::testing::kTurningRecordS)
+                              .run;
+    analysis::StoredRunOptions o;
+    o.pipeline.threads = 2;
+    analysis::analyse_stored_run(store, run, o);
+    analysis::testing::store_simulated(store, analysis::testing::static_recording(), "allan",
+                                       db::RunKind::kStatic, 0.0, std::nullopt, 60.0);
+  }
+  const Result exported =
+      run_rig("export run 1 --db " + db.string() + " --out " + (dir / "r1").string());
+  ASSERT_EQ(exported.exit_code, 0) << exported.output;
+  EXPECT_NE(exported.output.find("samples.csv"), std::string::npos) << exported.output;
+  const Result again =
+      run_rig("export run 1 --db " + db.string() + " --out " + (dir / "r1").string());
+  EXPECT_NE(again.exit_code, 0);
+  EXPECT_NE(again.output.find("not empty (use --force"), std::string::npos) << again.output;
+  EXPECT_EQ(run_rig("export run 1 --force --db " + db.string() + " --out " + (dir / "r1").string())
+                .exit_code,
+            0);
+
+  const fs::path db2 = dir / "imported.db";
+  const Result imported = run_rig("import " + (dir / "r1" / "samples.csv").string() + " --db " +
+                                  db2.string() + " --name old --rate 90 --truth " +
+                                  (dir / "r1" / "truth.csv").string() + " --analyze");
+  ASSERT_EQ(imported.exit_code, 0) << imported.output;
+  EXPECT_TRUE(imported.output.starts_with("run 1 ")) << imported.output;
+  {
+    db::Store store(db2);
+    EXPECT_EQ(store.run(1)->status, db::RunStatus::kComplete);
+    EXPECT_NE(imported.output.find(store.run(1)->uuid), std::string::npos);
+  }
+  ASSERT_EQ(
+      run_rig("export run 1 --db " + db2.string() + " --out " + (dir / "i1").string()).exit_code,
+      0);
+  EXPECT_EQ(metrics_without_ids(slurp(dir / "i1" / "metrics.csv")),
+            metrics_without_ids(slurp(dir / "r1" / "metrics.csv")));
+
+  // Without truth: recorded, and analyze says it needs one.
+  const Result no_truth = run_rig("import " + (dir / "r1" / "recording.bin").string() + " --db " +
+                                  db2.string() + " --campaign lab");
+  ASSERT_EQ(no_truth.exit_code, 0) << no_truth.output;
+  EXPECT_TRUE(no_truth.output.starts_with("run 2 ")) << no_truth.output;
+  EXPECT_NE(no_truth.output.find("need a truth"), std::string::npos) << no_truth.output;
+  const Result refused = run_rig("analyze 2 --db " + db2.string());
+  EXPECT_NE(refused.exit_code, 0);
+  EXPECT_NE(refused.output.find("has no truth"), std::string::npos) << refused.output;
+
+  // Static run: analyse, then noise export.
+  ASSERT_EQ(run_rig("analyze 2 --db " + db.string()).exit_code, 0);
+  const Result noise =
+      run_rig("export noise 2 --db " + db.string() + " --kalibr " + (dir / "imu.yaml").string() +
+              " --json " + (dir / "n.json").string());
+  ASSERT_EQ(noise.exit_code, 0) << noise.output;
+  EXPECT_NE(slurp(dir / "imu.yaml").find("gyroscope_noise_density"), std::string::npos);
+  EXPECT_NE(slurp(dir / "n.json").find("imurig-noise-model"), std::string::npos);
+  const Result no_model =
+      run_rig("export noise 1 --db " + db.string() + " --kalibr " + (dir / "x.yaml").string());
+  EXPECT_NE(no_model.exit_code, 0);
+  EXPECT_NE(no_model.output.find("has no noise model"), std::string::npos) << no_model.output;
+
+  const Result campaign =
+      run_rig("export campaign last --db " + db.string() + " --out " + (dir / "c").string());
+  ASSERT_EQ(campaign.exit_code, 0) << campaign.output;
+  EXPECT_TRUE(fs::exists(dir / "c" / "manifest.json"));
+  EXPECT_TRUE(fs::exists(dir / "c" / "runs.csv"));
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace imurig::exchange
