@@ -40,8 +40,10 @@ void run_import(const ImportCliOptions& o) {
     throw std::invalid_argument(
         "--analyze: a rotation run needs --truth truth.csv for its metrics");
   }
+  // Read and check first: a refused import leaves no trace, not even a new empty database.
+  const exchange::PreparedImport prepared = exchange::prepare_import(options);
   db::Store store(o.db);
-  const exchange::ImportResult r = exchange::import_recording(store, options);
+  const exchange::ImportResult r = exchange::store_import(store, options, prepared);
   std::cout << "run " << r.run.run_number << " " << r.run.uuid << "\n";
   std::cerr << analysis::describe_run(r.run) << ": imported " << o.file << " (" << r.gyro_samples
             << " gyro samples" << (r.truth ? ", truth stored" : ", no truth") << ") into "

@@ -63,7 +63,8 @@ db::DeviceIdentity header_devices(const fw::rec::RecordingHeader& h) {
 
 }  // namespace
 
-ImportResult import_recording(db::Store& store, const ImportOptions& o) {
+PreparedImport prepare_import(const ImportOptions& o) {
+  PreparedImport p;
   if (!(o.rate_dps >= 0.0) || !std::isfinite(o.rate_dps)) {
     throw std::invalid_argument("--rate " + std::to_string(o.rate_dps) +
                                 ": must be a finite number >= 0");
@@ -78,15 +79,10 @@ ImportResult import_recording(db::Store& store, const ImportOptions& o) {
                              ": unknown file type (expected a module recording .bin or a samples "
                              ".csv)");
   }
-  const std::vector<std::uint8_t> bytes = read_bytes(o.file);
-
-  // ---- decode and check everything before the first write ----------------------------------
-  db::NewRecording rec;
-  rec.source = db::RecordingSource::kImport;
-  rec.file_name = file_name;
-  rec.bytes = bytes;
-  rec.expected_crc32 = fw::crc32(bytes);
-  db::DeviceIdentity devices;
+  p.bytes = read_bytes(o.file);
+  const std::vector<std::uint8_t>& bytes = p.bytes;
+  p.file_name = file_name;
+  p.crc32 = fw::crc32(bytes);
   ImuRecording imu;
   if (ext == ".bin") {
     module::DecodedRecording d = module::decode_recording(bytes);
@@ -95,15 +91,15 @@ ImportResult import_recording(db::Store& store, const ImportOptions& o) {
                                ": not a module recording file that decodes to samples (" +
                                module::describe(d.report) + "); nothing stored");
     }
-    rec.format_version = d.header.format_version;
-    rec.decode_summary = {{"format", "module-recording"},
-                          {"report", module::describe(d.report)},
-                          {"complete", d.report.complete()},
-                          {"imu_records", d.report.imu_records},
-                          {"mag_records", d.report.mag_records},
-                          {"blocks_bad", d.report.blocks_bad},
-                          {"dropped_imu_samples", d.report.dropped_imu_samples}};
-    devices = header_devices(d.header);
+    p.format_version = d.header.format_version;
+    p.decode_summary = {{"format", "module-recording"},
+                        {"report", module::describe(d.report)},
+                        {"complete", d.report.complete()},
+                        {"imu_records", d.report.imu_records},
+                        {"mag_records", d.report.mag_records},
+                        {"blocks_bad", d.report.blocks_bad},
+                        {"dropped_imu_samples", d.report.dropped_imu_samples}};
+    p.devices = header_devices(d.header);
     imu = std::move(d.imu);
   } else {
     const std::string_view text(reinterpret_cast<const char*>(bytes.data()), bytes.size());
@@ -111,23 +107,23 @@ ImportResult import_recording(db::Store& store, const ImportOptions& o) {
     if (imu.gyr.empty()) {
       throw std::runtime_error(o.file.string() + ": no gyro samples; nothing stored");
     }
-    rec.format_version = 1;
-    rec.decode_summary = {{"format", std::string(analysis::kSamplesCsvFormat)},
-                          {"version", 1},
-                          {"gyr", imu.gyr.size()},
-                          {"acc", imu.acc.size()},
-                          {"mag", imu.mag.size()}};
+    p.format_version = 1;
+    p.decode_summary = {{"format", std::string(analysis::kSamplesCsvFormat)},
+                        {"version", 1},
+                        {"gyr", imu.gyr.size()},
+                        {"acc", imu.acc.size()},
+                        {"mag", imu.mag.size()}};
   }
   // The stored bytes must give back exactly these samples (the pipeline decodes them again).
   {
     db::RecordingRecord check;
     check.file_name = o.file.string();
-    check.decode_summary = rec.decode_summary;
+    check.decode_summary = p.decode_summary;
     check.bytes = bytes;
     (void)analysis::decode_stored_recording(check, o.file.string());
   }
 
-  std::optional<TruthFile> truth;
+  std::optional<TruthFile>& truth = p.truth;
   if (o.truth) {
     const std::string tname = o.truth->string();
     truth = parse_truth_csv(io::read_text_file(*o.truth), tname);
@@ -151,16 +147,30 @@ ImportResult import_recording(db::Store& store, const ImportOptions& o) {
     }
   }
 
-  // ---- store -----------------------------------------------------------------------------
+  p.gyro_samples = imu.gyr.size();
+  p.record_s = span_s(imu.gyr);
+  return p;
+}
+
+ImportResult store_import(db::Store& store, const ImportOptions& o, const PreparedImport& p) {
+  const std::string& file_name = p.file_name;
+  const std::optional<TruthFile>& truth = p.truth;
+  db::NewRecording rec;
+  rec.source = db::RecordingSource::kImport;
+  rec.file_name = p.file_name;
+  rec.bytes = p.bytes;
+  rec.expected_crc32 = p.crc32;
+  rec.format_version = p.format_version;
+  rec.decode_summary = p.decode_summary;
   db::NewRun run;
   run.name = o.name.empty() ? o.file.stem().string() : o.name;
   run.kind = o.kind;
   run.rate_dps = o.kind == db::RunKind::kStatic ? 0.0 : o.rate_dps;
-  run.record_s = span_s(imu.gyr);
+  run.record_s = p.record_s;
   run.plan = {{"imported_from", file_name}};
 
   ImportResult out;
-  out.gyro_samples = imu.gyr.size();
+  out.gyro_samples = p.gyro_samples;
   const std::string campaign_name = o.campaign.empty() ? "import " + file_name : o.campaign;
   std::optional<db::CampaignRecord> existing;
   if (!o.campaign.empty()) {
@@ -192,7 +202,7 @@ ImportResult import_recording(db::Store& store, const ImportOptions& o) {
     out.new_campaign = true;
     run_id = created.run_ids.front();
   }
-  store.mark_run_started(run_id, devices);
+  store.mark_run_started(run_id, p.devices);
   store.store_recording(run_id, rec);
   if (truth) {
     nlohmann::json summary =
@@ -217,6 +227,10 @@ ImportResult import_recording(db::Store& store, const ImportOptions& o) {
   }
   out.run = *store.run(run_id);
   return out;
+}
+
+ImportResult import_recording(db::Store& store, const ImportOptions& options) {
+  return store_import(store, options, prepare_import(options));
 }
 
 }  // namespace imurig::exchange

@@ -16,8 +16,12 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "db/store.hpp"
+#include "rig/exchange/truth_csv.hpp"
 
 namespace imurig::exchange {
 
@@ -39,9 +43,31 @@ struct ImportResult {
   std::size_t gyro_samples = 0;
 };
 
-/// Throws std::runtime_error naming the file (and the line for CSV) when it cannot be read, has
-/// an unknown extension, does not decode or parse, or the truth does not match the gyro samples;
-/// std::invalid_argument for options (a static run with a truth, a negative rate).
+/// The file (and truth) read, decoded and checked: everything the store needs, nothing written.
+struct PreparedImport {
+  std::vector<std::uint8_t> bytes;
+  std::string file_name;
+  std::uint32_t crc32 = 0;
+  int format_version = 1;
+  nlohmann::json decode_summary = nlohmann::json::object();
+  db::DeviceIdentity devices;
+  std::size_t gyro_samples = 0;
+  double record_s = 0.0;
+  std::optional<TruthFile> truth;
+};
+
+/// Reads and checks (the `rig import` CLI calls it before opening the database, so a refused
+/// import does not even create one). Throws std::runtime_error naming the file (and the line for
+/// CSV) when it cannot be read, has an unknown extension, does not decode or parse, or the truth
+/// does not match the gyro samples; std::invalid_argument for options (a static run with a truth, a
+/// negative rate).
+PreparedImport prepare_import(const ImportOptions& options);
+
+/// Stores a prepared import: campaign (new or existing), run, recording, truth.
+ImportResult store_import(db::Store& store, const ImportOptions& options,
+                          const PreparedImport& prepared);
+
+/// prepare_import then store_import.
 ImportResult import_recording(db::Store& store, const ImportOptions& options);
 
 }  // namespace imurig::exchange

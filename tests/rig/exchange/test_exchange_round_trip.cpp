@@ -161,14 +161,13 @@ TEST_F(RoundTrip, StaticRunNoiseModelThroughBinAndKalibr) {
 
 TEST(TruthCsv, WriteReadIsBitExact) {
   std::vector<est::TruthSample> s(3);
-  s[0].t_ns = 1'000'000'007;
-  s[0].q_wb = Quat(0.1, 0.2, -0.3, 0.9).normalized();
-  s[1].t_ns = 1'010'000'007;
+  s[0].t_ns = -5;  // negative and sub-µs times are exact too
+  s[1].t_ns = 1'000'000'007;
   s[1].table_rate_rad_s = 1.0 / 3.0;
   s[1].in_motion = true;
   s[1].gyro_bias_rad_s = Vec3(1e-5, -2.5e-4, 1.0 / 7.0);
-  s[2].t_ns = -5;
-  std::swap(s[0], s[2]);
+  s[2].t_ns = 1'010'000'007;
+  s[2].q_wb = Quat(0.1, 0.2, -0.3, 0.9).normalized();
   const nlohmann::json meta = {{"method", "simulation"},
                                {"summary", {{"b0_world_uT", {20, 0, 40}}}}};
   const TruthFile f = parse_truth_csv(format_truth_csv(s, meta), "t.csv");
