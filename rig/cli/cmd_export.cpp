@@ -28,6 +28,7 @@ struct ExportOptions {
   std::string db = "rig.db";
   std::string out;
   bool force = false;
+  bool recompute_estimates = false;
   std::string kalibr;
   std::string json;
   std::string rostopic = "/imu0";
@@ -43,7 +44,9 @@ void run_export_run(const ExportOptions& o) {
   db::Store store(o.db);
   const db::RunRecord run = analysis::resolve_run(store, o.target);
   exchange::prepare_output_dir(o.out, o.force);
-  const exchange::RunExport e = exchange::export_run(store, run, o.out);
+  exchange::RunExportOptions options;
+  options.recompute_estimates = o.recompute_estimates;
+  const exchange::RunExport e = exchange::export_run(store, run, o.out, options);
   std::cout << analysis::describe_run(run) << ": " << e.files.size() << " files in " << o.out
             << "\n";
   for (const exchange::ExportedFile& f : e.files) {
@@ -93,6 +96,8 @@ void add_export_command(CLI::App& app) {
   r->add_option("--db", run->db, "Results database")->capture_default_str();
   r->add_option("--out", run->out, "Output directory (created; must be empty)")->required();
   r->add_flag("--force", run->force, "Write into a non-empty directory (same names overwritten)");
+  r->add_flag("--recompute-estimates", run->recompute_estimates,
+              "Re-run every estimator (default options) and write its per-sample estimates");
   r->callback([run] { run_export_run(*run); });
 
   auto camp = std::make_shared<ExportOptions>();

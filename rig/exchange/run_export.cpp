@@ -7,6 +7,7 @@
 
 #include "rig/analysis/pipeline.hpp"
 #include "rig/analysis/recorded_samples.hpp"
+#include "rig/analysis/run_estimators.hpp"
 #include "rig/analysis/stored_run.hpp"
 #include "rig/exchange/truth_csv.hpp"
 #include "rig/io/float_format.hpp"
@@ -83,7 +84,8 @@ nlohmann::json run_metadata_json(const db::RunRecord& run) {
           {"ended_at", optional_json(run.ended_at)}};
 }
 
-RunExport export_run(db::Store& store, const db::RunRecord& run, const std::filesystem::path& dir) {
+RunExport export_run(db::Store& store, const db::RunRecord& run, const std::filesystem::path& dir,
+                     const RunExportOptions& options) {
   const std::string who = analysis::describe_run(run);
   RunExport out;
   nlohmann::json j = {{"format", "imurig-run-export"}, {"version", kRunExportVersion}};
@@ -95,6 +97,7 @@ RunExport export_run(db::Store& store, const db::RunRecord& run, const std::file
   }
 
   const std::optional<db::RecordingRecord> rec = store.load_recording(run.id);
+  module::DecodedRecording decoded;
   if (rec) {
     nlohmann::json r = {{"file_name", rec->file_name},
                         {"source", std::string(db::to_string(rec->source))},
@@ -105,7 +108,6 @@ RunExport export_run(db::Store& store, const db::RunRecord& run, const std::file
                         {"stored_at", rec->stored_at},
                         {"pruned", rec->pruned}};
     if (!rec->pruned) {
-      module::DecodedRecording decoded;
       try {
         decoded = analysis::decode_stored_recording(*rec, who);
       } catch (const analysis::PipelineError& e) {
@@ -203,6 +205,45 @@ RunExport export_run(db::Store& store, const db::RunRecord& run, const std::file
     ajs.push_back(aj);
   }
   j["analyses"] = ajs;
+
+  if (options.recompute_estimates) {
+    const std::optional<db::TruthRecord> truth = store.load_truth(run.id);
+    if (run.kind != db::RunKind::kRotation || !truth || !rec || rec->pruned) {
+      throw std::runtime_error(
+          "--recompute-estimates: " + who +
+          " needs to be a rotation run with a recording and a truth to recompute estimates");
+    }
+    analysis::PipelineOptions p = options.pipeline;
+    p.keep_estimates = true;
+    analysis::PipelineResult result;
+    try {
+      result = analysis::analyse_recording(decoded, truth->series,
+                                           analysis::truth_reference_field(truth->summary), p);
+    } catch (const analysis::PipelineError& e) {
+      throw std::runtime_error("--recompute-estimates: " + who + ": " + e.what());
+    }
+    nlohmann::json rjs = nlohmann::json::array();
+    for (const analysis::EstimatorAnalysis& a : result.analyses) {
+      const std::string init(analysis::to_string(a.init));
+      const std::string name =
+          "estimates/recomputed_" + file_safe(a.estimator) + "_" + file_safe(init) + ".csv";
+      out.files.push_back(write_export_file(
+          dir, name, io::format_estimates_csv(a.estimates, io::OutputFrame::kNed), true));
+      nlohmann::json same = nullptr;
+      for (const db::AnalysisRecord& s : analyses) {  // oldest first: the newest match wins
+        if (s.estimator == a.estimator && s.init_mode == init &&
+            s.params_fingerprint == a.params_fingerprint) {
+          same = s.id;
+        }
+      }
+      rjs.push_back({{"file", name},
+                     {"estimator", a.estimator},
+                     {"init_mode", init},
+                     {"params_fingerprint", a.params_fingerprint},
+                     {"same_params_as_analysis", same}});
+    }
+    j["recomputed_estimates"] = rjs;
+  }
   out.files.push_back(write_export_file(dir, "metrics.csv", metrics_csv(analyses), true));
 
   nlohmann::json files = nlohmann::json::array();

@@ -89,6 +89,24 @@ TEST_F(ExchangeFiles, RunExportHasHeadersAndRowCounts) {
   EXPECT_FALSE(j.at("calibrations").empty());
   EXPECT_TRUE(j.at("truth").at("summary").contains("b0_world_uT"));
 
+  // Recomputed estimates reproduce the stored ones exactly and name the analysis they match.
+  const fs::path re = dir_ / "recomputed";
+  prepare_output_dir(re, false);
+  RunExportOptions ro;
+  ro.recompute_estimates = true;
+  ro.pipeline.threads = 2;
+  ro.pipeline.estimators = {"eskf", "pcf"};
+  const RunExport r = export_run(*store_, *store_->run(run_), re, ro);
+  const nlohmann::json& rj = r.run_json.at("recomputed_estimates");
+  ASSERT_EQ(rj.size(), 4u);
+  for (const auto& x : rj) {
+    ASSERT_FALSE(x.at("same_params_as_analysis").is_null()) << x;
+    const std::string stored =
+        "estimates/" + std::to_string(x.at("same_params_as_analysis").get<long>()) + "_" +
+        x.at("estimator").get<std::string>() + "_" + x.at("init_mode").get<std::string>() + ".csv";
+    EXPECT_EQ(slurp(re / x.at("file").get<std::string>()), slurp(out / stored)) << stored;
+  }
+
   // A second export into the same directory needs --force.
   EXPECT_THROW(prepare_output_dir(out, false), std::runtime_error);
   EXPECT_NO_THROW(prepare_output_dir(out, true));
