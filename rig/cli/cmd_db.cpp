@@ -1,6 +1,8 @@
 // `rig db generate`: a synthetic lab-scale results database for query benchmarks and scale checks
 // (rig/results/scale_database.hpp: drawn metrics, labelled synthetic); `rig db check`: the store's
-// invariants and SQLite's integrity check of a results database.
+// invariants and SQLite's integrity check of a results database; `rig db migrate`: upgrade a file
+// to this rig's schema (queries open read-only and cannot).
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -47,6 +49,25 @@ void add_db_command(CLI::App& app) {
         "{} raw recordings kept; {:.1f} MB in {:.1f} s\n",
         g->out, r.campaigns, r.runs, r.failed_runs, r.analyses, r.metrics, r.raw_recordings,
         static_cast<double>(r.file_bytes) / 1e6, r.seconds);
+  });
+
+  auto migrate_path = std::make_shared<std::string>("rig.db");
+  CLI::App* migrate = db_cmd->add_subcommand(
+      "migrate",
+      "Bring a database to this rig's schema version (an older file is backed up first)");
+  migrate->add_option("--db", *migrate_path, "Results database")->capture_default_str();
+  migrate->callback([migrate_path] {
+    if (!std::filesystem::exists(*migrate_path)) {
+      throw std::runtime_error("--db " + *migrate_path + ": no such database");
+    }
+    const db::Store store(*migrate_path);
+    const db::MigrationReport& r = store.migration();
+    if (r.from_version == r.to_version) {
+      std::cout << *migrate_path << ": schema version " << r.to_version << ", up to date\n";
+    } else {
+      std::cout << *migrate_path << ": schema version " << r.from_version << " -> " << r.to_version
+                << (r.backup ? "; the old file is kept as " + r.backup->string() : "") << "\n";
+    }
   });
 
   auto path = std::make_shared<std::string>("rig.db");

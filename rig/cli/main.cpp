@@ -7,6 +7,9 @@
 #include "rig/cli/commands.hpp"
 
 int main(int argc, char** argv) {
+  // Nothing in rig writes through C stdio, so the iostreams need not stay synchronised with it:
+  // unsynchronised std::cout prints a 4,000-row query several times faster.
+  std::ios::sync_with_stdio(false);
   CLI::App app{"rig: IMU turntable test rig controller (HZDR sensor-particle qualification)"};
   app.require_subcommand(1);
   imurig::cli::add_registered_commands(app);

@@ -78,6 +78,20 @@ db::Store open_results_database(const std::string& path) {
   if (!std::filesystem::exists(path)) {
     throw std::runtime_error("--db " + path + ": no such database");
   }
+  {
+    // A read-only connection cannot migrate: say what to do instead of SQLite's "attempt to
+    // write a readonly database".
+    db::OpenOptions probe;
+    probe.read_only = true;
+    db::Database db = db::Database::open(path, probe);
+    const int version = db.user_version();
+    if (version < db::latest_schema_version()) {
+      throw std::runtime_error(
+          "--db " + path + ": schema version " + std::to_string(version) +
+          ", older than this rig's " + std::to_string(db::latest_schema_version()) +
+          "; upgrade it first with `rig db migrate --db " + path + "` (a backup copy is kept)");
+    }
+  }
   db::StoreOptions options;
   options.open.read_only = true;
   return db::Store(path, options);

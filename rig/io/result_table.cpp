@@ -90,26 +90,34 @@ void ResultTable::write_table(std::ostream& out) const {
   for (std::size_t c = 0; c < columns_.size(); ++c) width[c] = columns_[c].name.size();
   for (const auto& row : rows_) {
     std::vector<std::string> line;
+    line.reserve(row.size());
     for (std::size_t c = 0; c < row.size(); ++c) {
       line.push_back(text_cell(row[c], columns_[c].precision));
       width[c] = std::max(width[c], line.back().size());
     }
     texts.push_back(std::move(line));
   }
+  // Padding by appends, not by a formatted string per cell: a long listing is mostly padding.
+  auto append_padded = [](std::string& line, const std::string& text, std::size_t w, bool right) {
+    const std::size_t pad = w > text.size() ? w - text.size() : 0;
+    if (right) line.append(pad, ' ');
+    line += text;
+    if (!right) line.append(pad, ' ');
+  };
   std::string header, rule;
   for (std::size_t c = 0; c < columns_.size(); ++c) {
     const bool right = !rows_.empty() && right_aligned(rows_.front()[c]);
-    header += (c ? "  " : "") + (right ? fmt::format("{:>{}}", columns_[c].name, width[c])
-                                       : fmt::format("{:<{}}", columns_[c].name, width[c]));
+    if (c) header += "  ";
+    append_padded(header, columns_[c].name, width[c], right);
     rule += (c ? "  " : "") + std::string(width[c], '-');
   }
   out << header << '\n' << rule << '\n';
+  std::string line;
   for (std::size_t r = 0; r < rows_.size(); ++r) {
-    std::string line;
+    line.clear();
     for (std::size_t c = 0; c < columns_.size(); ++c) {
-      const bool right = right_aligned(rows_[r][c]);
-      line += (c ? "  " : "") + (right ? fmt::format("{:>{}}", texts[r][c], width[c])
-                                       : fmt::format("{:<{}}", texts[r][c], width[c]));
+      if (c) line += "  ";
+      append_padded(line, texts[r][c], width[c], right_aligned(rows_[r][c]));
     }
     while (!line.empty() && line.back() == ' ') line.pop_back();
     out << line << '\n';

@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "db/metric_rows.hpp"
+#include "rig/analysis/recorded_samples.hpp"
 #include "rig/analysis/run_estimators.hpp"
 #include "rig/analysis/stored_run.hpp"
 
@@ -29,12 +30,8 @@ std::string_view to_string(EstimateSource source) {
 
 module::DecodedRecording decode_stored_recording(const db::RecordingRecord& recording,
                                                  const std::string& who) {
-  module::DecodedRecording decoded = module::decode_recording(recording.bytes);
-  if (!decoded.has_header() || decoded.imu.gyr.empty()) {
-    throw std::runtime_error(who + ": the recording does not decode to samples (" +
-                             module::describe(decoded.report) + ")");
-  }
-  return decoded;
+  // The pipeline's own decode, so module files and imported samples CSVs report alike.
+  return analysis::decode_stored_recording(recording, who);
 }
 
 analysis::PipelineOptions pipeline_options_from_stored(const nlohmann::json& o) {

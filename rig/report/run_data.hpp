@@ -23,8 +23,9 @@
 
 namespace imurig::report {
 
-/// The report's one decode of a stored recording's bytes (module::decode_recording). Throws
-/// std::runtime_error naming the run when the bytes do not decode to gyro samples.
+/// The report's one decode of a stored recording's bytes: analysis::decode_stored_recording
+/// (module recording files and imported samples CSVs). Throws analysis::PipelineError (a
+/// std::runtime_error) naming the run when the bytes do not decode to gyro samples.
 module::DecodedRecording decode_stored_recording(const db::RecordingRecord& recording,
                                                  const std::string& who);
 

@@ -18,8 +18,9 @@ std::vector<MetricSample> fetch_metric(db::Store& store, const RunFilter& filter
       "coalesce(r.module_serial, ''), coalesce(r.module_firmware, ''), "
       "coalesce(r.sensor_firmware, ''), a.id, a.estimator, a.init_mode, "
       "(SELECT value FROM metrics WHERE analysis_id = a.id AND name = ?) "
-      "FROM runs AS r JOIN campaigns AS c ON c.id = r.campaign_id JOIN analyses AS a ON "
-      "a.run_id = r.id WHERE " +
+      "FROM runs AS r " +
+          std::string(runs_campaigns_join(filter)) +
+          " campaigns AS c ON c.id = r.campaign_id JOIN analyses AS a ON a.run_id = r.id WHERE " +
           runs.sql + " AND " + std::string(kNewestAnalysisSql) + " AND " + analyses.sql +
           " ORDER BY r.run_number, a.estimator, a.init_mode");
   st.bind_text(1, metric);

@@ -287,6 +287,10 @@ SqlWhere run_with_analysis_where(const RunFilter& f) {
   return w;
 }
 
+std::string_view runs_campaigns_join(const RunFilter& filter) {
+  return filter.campaign || filter.sequence ? "JOIN" : "CROSS JOIN";
+}
+
 int bind_all(db::Statement& st, const SqlWhere& where, int first) {
   int index = first;
   for (const SqlValue& v : where.params) {

@@ -75,6 +75,12 @@ SqlWhere analysis_where(const RunFilter& filter);
 /// run and campaign listings filtered by estimator or metric).
 SqlWhere run_with_analysis_where(const RunFilter& filter);
 
+/// How a query joins runs to campaigns: "CROSS JOIN" (runs drive the loop: their indexes serve
+/// the rate, module, status and time filters and the run-number order, so a LIMIT stops early)
+/// unless the filter selects campaigns by name or sequence, when "JOIN" lets SQLite start from
+/// the few matching campaigns.
+std::string_view runs_campaigns_join(const RunFilter& filter);
+
 /// Binds `where.params` to `st` starting at parameter `first` (1-based); returns the next index.
 int bind_all(db::Statement& st, const SqlWhere& where, int first = 1);
 

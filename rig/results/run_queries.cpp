@@ -63,8 +63,10 @@ io::ResultTable query_runs(db::Store& store, const RunFilter& filter, const Quer
                    "r.module_serial, r.module_firmware, r.started_at, "
                    "round((julianday(r.ended_at) - julianday(r.started_at)) * 86400.0, 1), "
                    "(SELECT count(*) FROM analyses AS n WHERE n.run_id = r.id) "
-                   "FROM runs AS r JOIN campaigns AS c ON c.id = r.campaign_id WHERE " +
-                       where.sql + order_and_limit("r.run_number", limits));
+                   "FROM runs AS r " +
+                       std::string(runs_campaigns_join(filter)) +
+                       " campaigns AS c ON c.id = r.campaign_id WHERE " + where.sql +
+                       order_and_limit("r.run_number", limits));
   bind_all(st, where);
   io::ResultTable table({{"run", 0},
                          {"uuid"},
@@ -136,18 +138,16 @@ io::ResultTable query_results(db::Store& store, const RunFilter& filter,
   std::string sql =
       "SELECT r.run_number, c.name, r.campaign_run_number, r.attempt, r.name, r.rate_dps, "
       "r.module_serial, r.module_firmware, a.id, a.estimator, a.init_mode";
-  // Metric names here are the program's constants or bound parameters, never spliced user text.
-  for (const MetricColumn& m : kResultColumns) {
-    sql += ", (SELECT value FROM metrics WHERE analysis_id = a.id AND name = '" +
-           std::string(m.metric) + "')";
-  }
+  // The headline columns come from analysis_headlines (one row per analysis, schema 5); extra
+  // metrics are looked up by name, a bound parameter.
+  for (const MetricColumn& m : kResultColumns) sql += ", h." + std::string(m.metric);
   for (std::size_t i = 0; i < extra_metrics.size(); ++i) {
     sql += ", (SELECT value FROM metrics WHERE analysis_id = a.id AND name = ?)";
   }
-  sql +=
-      " FROM runs AS r JOIN campaigns AS c ON c.id = r.campaign_id JOIN analyses AS a ON "
-      "a.run_id = r.id WHERE " +
-      runs.sql + " AND " + std::string(kNewestAnalysisSql) + " AND " + analyses.sql;
+  sql += " FROM runs AS r " + std::string(runs_campaigns_join(filter)) +
+         " campaigns AS c ON c.id = r.campaign_id JOIN analyses AS a ON "
+         "a.run_id = r.id LEFT JOIN analysis_headlines AS h ON h.analysis_id = a.id WHERE " +
+         runs.sql + " AND " + std::string(kNewestAnalysisSql) + " AND " + analyses.sql;
   sql += " ORDER BY r.run_number" + std::string(limits.newest_first ? " DESC" : "") +
          ", a.estimator, a.init_mode";
   if (limits.limit) sql += " LIMIT " + std::to_string(std::max<std::int64_t>(0, *limits.limit));

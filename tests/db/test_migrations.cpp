@@ -93,11 +93,11 @@ TEST(Migrations, FromAnEmptyFile) {
     EXPECT_FALSE(s.migration().backup);
     EXPECT_EQ(s.database().user_version(), latest_schema_version());
     EXPECT_EQ(s.database().application_id(), kApplicationId);
-    EXPECT_EQ(
-        schema_objects(s.database(), "table"),
-        (std::vector<std::string>{"analyses", "calibration_kinds", "calibrations", "campaigns",
-                                  "estimates", "metrics", "noise_models", "recordings", "rig_logs",
-                                  "run_events", "runs", "status_transitions", "truth"}));
+    EXPECT_EQ(schema_objects(s.database(), "table"),
+              (std::vector<std::string>{"analyses", "analysis_headlines", "calibration_kinds",
+                                        "calibrations", "campaigns", "estimates", "metrics",
+                                        "noise_models", "recordings", "rig_logs", "run_events",
+                                        "runs", "status_transitions", "truth"}));
     EXPECT_EQ(schema_objects(s.database(), "view"),
               (std::vector<std::string>{"v_campaign_summary", "v_events", "v_failed_runs",
                                         "v_latest_analyses", "v_metrics_by_run_estimator",
@@ -271,6 +271,45 @@ TEST(Migrations, AKillDuringAMigrationKeepsTheLastCompleteVersion) {
     }
     test::expect_consistent(path);
   }
+}
+
+// Schema 5: analysis_headlines is backfilled from the metrics of an older file and kept equal to
+// the metrics of every analysis stored afterwards (the trigger), NULL where a metric is absent.
+TEST(Migrations, HeadlinesFollowTheMetrics) {
+  TempDir dir;
+  const auto path = dir.file("rig.db");
+  {
+    Database db = Database::open(path);
+    apply_migrations(db, 4);
+    write_old_rows(db, 4);
+  }
+  Store s(path, test::test_options());
+  {
+    Statement st(s.database(),
+                 "SELECT q_rmse_w, q_rmse_x, total_error_rmse_deg FROM analysis_headlines "
+                 "WHERE analysis_id = 1");
+    ASSERT_TRUE(st.step());
+    EXPECT_EQ(st.column_double(0), 0.125);
+    EXPECT_TRUE(st.is_null(1));
+    EXPECT_TRUE(st.is_null(2));
+  }
+  NewAnalysis a = test::sample_analysis("pcf", "aligned", 0);
+  a.metrics = {{"q_rmse_z", 0.5, "1"},
+               {"total_error_rmse_deg", 2.25, "deg"},
+               {"settling_time_s", 3.5, "s"},
+               {"yaw_error_rmse_deg", 9.0, "deg"}};
+  const AnalysisId id = s.store_analysis(1, a);
+  Statement st(s.database(),
+               "SELECT q_rmse_w, q_rmse_z, total_error_rmse_deg, settling_time_s, "
+               "heading_error_motion_rmse_deg FROM analysis_headlines WHERE analysis_id = ?");
+  st.bind_int(1, id);
+  ASSERT_TRUE(st.step());
+  EXPECT_TRUE(st.is_null(0));
+  EXPECT_EQ(st.column_double(1), 0.5);
+  EXPECT_EQ(st.column_double(2), 2.25);
+  EXPECT_EQ(st.column_double(3), 3.5);
+  EXPECT_TRUE(st.is_null(4));
+  test::expect_consistent(path);
 }
 
 std::string query_plan(Database& db, const std::string& sql) {
