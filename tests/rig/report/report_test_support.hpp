@@ -6,12 +6,13 @@
 
 #include <unistd.h>
 
+#include <cctype>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <memory>
-#include <regex>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "db/store.hpp"
@@ -93,11 +94,23 @@ inline ::testing::AssertionResult valid_svg(const fs::path& p, std::size_t min_p
   if (s.rfind("</svg>") == std::string::npos || s.rfind("</svg>") < open) {
     return ::testing::AssertionFailure() << p << ": no closing </svg>";
   }
+  // Plain scanning, not std::regex: libstdc++'s regex recurses once per character and overflows
+  // the stack on the long path data of a real plot (seen under ASan).
   std::size_t path_chars = 0;
-  const std::regex d_attr(R"re(<path[^>]*\sd=['"]([^'"]*)['"])re");
-  for (auto it = std::sregex_iterator(s.begin(), s.end(), d_attr); it != std::sregex_iterator();
-       ++it) {
-    path_chars += (*it)[1].length();
+  for (std::size_t at = s.find("<path"); at != std::string::npos; at = s.find("<path", at + 1)) {
+    const std::size_t end = s.find('>', at);
+    if (end == std::string::npos) break;
+    const std::string_view tag = std::string_view(s).substr(at, end - at);
+    for (std::size_t d = tag.find("d="); d != std::string_view::npos; d = tag.find("d=", d + 1)) {
+      if (d == 0 || !std::isspace(static_cast<unsigned char>(tag[d - 1])) || d + 2 >= tag.size()) {
+        continue;
+      }
+      const char quote = tag[d + 2];
+      if (quote != '"' && quote != '\'') continue;
+      const std::size_t close = tag.find(quote, d + 3);
+      if (close != std::string_view::npos) path_chars += close - (d + 3);
+      break;
+    }
   }
   if (path_chars < min_path_chars) {
     return ::testing::AssertionFailure()
@@ -109,14 +122,19 @@ inline ::testing::AssertionResult valid_svg(const fs::path& p, std::size_t min_p
 /// Every src="..." and href="..." value of an HTML page (as written, entity &amp; undone).
 inline std::vector<std::string> page_links(const std::string& html) {
   std::vector<std::string> out;
-  const std::regex attr(R"re(\s(?:src|href)="([^"]*)")re");
-  for (auto it = std::sregex_iterator(html.begin(), html.end(), attr); it != std::sregex_iterator();
-       ++it) {
-    std::string v = (*it)[1].str();
-    for (std::size_t at = v.find("&amp;"); at != std::string::npos; at = v.find("&amp;", at + 1)) {
-      v.replace(at, 5, "&");
+  for (const std::string_view name : {"src=\"", "href=\""}) {
+    for (std::size_t at = html.find(name); at != std::string::npos; at = html.find(name, at + 1)) {
+      if (at == 0 || !std::isspace(static_cast<unsigned char>(html[at - 1]))) continue;
+      const std::size_t begin = at + name.size();
+      const std::size_t close = html.find('"', begin);
+      if (close == std::string::npos) break;
+      std::string v = html.substr(begin, close - begin);
+      for (std::size_t amp = v.find("&amp;"); amp != std::string::npos;
+           amp = v.find("&amp;", amp + 1)) {
+        v.replace(amp, 5, "&");
+      }
+      out.push_back(v);
     }
-    out.push_back(v);
   }
   return out;
 }

@@ -12,7 +12,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <memory>
-#include <regex>
+#include <sstream>
 #include <string>
 
 #include "db/store.hpp"
@@ -79,10 +79,10 @@ BrowserResult check_in_browser(const fs::path& page, const fs::path& work) {
   const int raw = ::pclose(pipe);
   r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
   const std::string log = io::read_text_file(err);
-  const std::regex line(R"(.*CONSOLE.*)");
-  for (auto it = std::sregex_iterator(log.begin(), log.end(), line); it != std::sregex_iterator();
-       ++it) {
-    r.console += it->str() + "\n";
+  // Line by line, not std::regex (libstdc++'s regex recursion overflows on long lines).
+  std::istringstream lines(log);
+  for (std::string line; std::getline(lines, line);) {
+    if (line.find("CONSOLE") != std::string::npos) r.console += line + "\n";
   }
   fs::remove(check);
   return r;
