@@ -80,7 +80,7 @@ void append(SqlWhere& where, std::string_view clause) {
   }
 }
 
-std::string placeholders(std::size_t n) {
+std::string parameter_list(std::size_t n) {
   std::string out;
   for (std::size_t i = 0; i < n; ++i) out += i ? ", ?" : "?";
   return out;
@@ -239,7 +239,7 @@ SqlWhere run_where(const RunFilter& f) {
     w.params.emplace_back(*f.sensor_firmware);
   }
   if (!f.statuses.empty()) {
-    append(w, "r.status IN (" + placeholders(f.statuses.size()) + ")");
+    append(w, "r.status IN (" + parameter_list(f.statuses.size()) + ")");
     for (const std::string& s : f.statuses) w.params.emplace_back(s);
   }
   if (f.kind) {
@@ -258,7 +258,7 @@ SqlWhere analysis_where(const RunFilter& f) {
   validate(f);
   SqlWhere w;
   if (!f.estimators.empty()) {
-    append(w, "a.estimator IN (" + placeholders(f.estimators.size()) + ")");
+    append(w, "a.estimator IN (" + parameter_list(f.estimators.size()) + ")");
     for (const std::string& e : f.estimators) w.params.emplace_back(e);
   }
   if (f.init_mode) {

@@ -140,7 +140,7 @@ ScaleDatabaseReport generate_scale_database(const std::filesystem::path& path,
   db::Store store(path, store_options);
 
   sim::NormalGenerator rng(sim::derive_seed(o.seed, 0x5CA1E));
-  const std::vector<std::uint8_t> pruned_placeholder = rest_recording(0, 1.0, rng);
+  const std::vector<std::uint8_t> pruned_bytes = rest_recording(0, 1.0, rng);
   const auto names = est::estimator_names();
   const auto campaigns =
       (o.runs + o.runs_per_campaign - 1) / o.runs_per_campaign;  // last one may be shorter
@@ -204,7 +204,7 @@ ScaleDatabaseReport generate_scale_database(const std::filesystem::path& path,
         const std::vector<std::uint8_t> bytes =
             keep_raw ? rest_recording(static_cast<std::uint32_t>(report.runs), o.raw_record_s, rng)
                      : std::vector<std::uint8_t>{};
-        store.store_recording(run, {.bytes = keep_raw ? bytes : pruned_placeholder,
+        store.store_recording(run, {.bytes = keep_raw ? bytes : pruned_bytes,
                                     .format_version = 1,
                                     .source = db::RecordingSource::kSimulation,
                                     .file_name = fmt::format("S{:07d}.BIN", report.runs)});
