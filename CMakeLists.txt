@@ -49,22 +49,3 @@ if(IMURIG_BUILD_FUZZ)
   add_subdirectory(tests/fuzz)
 endif()
 
-# Sanitized builds: files whose compile time is dominated by Eigen's fixed-size decompositions
-# (EigenSolver, JacobiSVD) or by CLI11's templates, and whose share of the tests' run time is
-# negligible, are compiled at -O0 instead of -O1: under ASan + UBSan that compiles 2.5 times
-# faster (estimators/ellipse_fit.cpp: 3.5 min instead of 9 min on a loaded 2-core machine), and the
-# ASan build is most of CI's time. Every other file keeps -O1.
-if(IMURIG_SANITIZE)
-  set_source_files_properties(estimators/ellipse_fit.cpp estimators/ellipsoid_fit.cpp
-    TARGET_DIRECTORY imurig_estimators PROPERTIES COMPILE_OPTIONS -O0)
-  file(GLOB IMURIG_CLI_O0_SOURCES ${PROJECT_SOURCE_DIR}/rig/cli/*.cpp)
-  set_source_files_properties(${IMURIG_CLI_O0_SOURCES}
-    TARGET_DIRECTORY rig PROPERTIES COMPILE_OPTIONS -O0)
-  if(IMURIG_BUILD_TESTS)
-    set_source_files_properties(
-      tests/estimators/test_qmethod.cpp tests/estimators/test_circle_fit.cpp
-      tests/estimators/test_ellipsoid_fit.cpp tests/estimators/test_eskf_jacobians.cpp
-      tests/estimators/test_replay.cpp tests/estimators/test_eskf.cpp
-      TARGET_DIRECTORY test_estimators PROPERTIES COMPILE_OPTIONS -O0)
-  endif()
-endif()
