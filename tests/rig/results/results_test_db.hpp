@@ -18,13 +18,16 @@
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include <gtest/gtest.h>
 #include <unistd.h>
 
 #include "db/metric_rows.hpp"
 #include "db/store.hpp"
+#include "rig/io/result_table.hpp"
 
 namespace imurig::results::test {
 
@@ -164,6 +167,30 @@ class ResultsTestDb {
   std::filesystem::path dir_;
   std::filesystem::path path_;
   std::chrono::system_clock::time_point now_{};
+};
+
+/// A fixture whose suite shares one ResultsTestDb (built once per suite) and gives each test its
+/// own Store on it.
+class SharedResultsDbTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { db_ = new ResultsTestDb(); }
+  static void TearDownTestSuite() {
+    delete db_;
+    db_ = nullptr;
+  }
+  void SetUp() override { store_.emplace(db_->path()); }
+
+  /// Index of the column called `name` (a test failure when there is none).
+  static std::size_t column(const io::ResultTable& t, const std::string& name) {
+    for (std::size_t i = 0; i < t.columns().size(); ++i) {
+      if (t.columns()[i].name == name) return i;
+    }
+    ADD_FAILURE() << "no column " << name;
+    return 0;
+  }
+
+  inline static ResultsTestDb* db_ = nullptr;
+  std::optional<db::Store> store_;
 };
 
 }  // namespace imurig::results::test

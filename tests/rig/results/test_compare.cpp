@@ -10,27 +10,7 @@
 namespace imurig::results {
 namespace {
 
-class Compare : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() { db_ = new test::ResultsTestDb(); }
-  static void TearDownTestSuite() {
-    delete db_;
-    db_ = nullptr;
-  }
-  void SetUp() override { store_.emplace(db_->path()); }
-
-  static std::size_t column(const io::ResultTable& t, const std::string& name) {
-    for (std::size_t i = 0; i < t.columns().size(); ++i) {
-      if (t.columns()[i].name == name) return i;
-    }
-    ADD_FAILURE() << "no column " << name;
-    return 0;
-  }
-
-  static test::ResultsTestDb* db_;
-  std::optional<db::Store> store_;
-};
-test::ResultsTestDb* Compare::db_ = nullptr;
+class Compare : public test::SharedResultsDbTest {};
 
 TEST(CompareSummary, MeanSampleSdAndMissing) {
   const Summary s = summarise({1.0, 2.0, 4.0, std::nan("")});

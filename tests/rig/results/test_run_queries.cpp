@@ -12,15 +12,8 @@
 namespace imurig::results {
 namespace {
 
-class RunQueries : public ::testing::Test {
+class RunQueries : public test::SharedResultsDbTest {
  protected:
-  static void SetUpTestSuite() { db_ = new test::ResultsTestDb(); }
-  static void TearDownTestSuite() {
-    delete db_;
-    db_ = nullptr;
-  }
-  void SetUp() override { store_.emplace(db_->path()); }
-
   std::vector<std::int64_t> run_numbers(const io::ResultTable& t, std::size_t column = 0) {
     std::vector<std::int64_t> out;
     for (const auto& row : t.rows()) out.push_back(std::get<std::int64_t>(row[column]));
@@ -29,11 +22,7 @@ class RunQueries : public ::testing::Test {
   std::vector<std::int64_t> runs(const RunFilter& f, const QueryLimits& l = {}) {
     return run_numbers(query_runs(*store_, f, l));
   }
-
-  static test::ResultsTestDb* db_;
-  std::optional<db::Store> store_;
 };
-test::ResultsTestDb* RunQueries::db_ = nullptr;
 
 using Numbers = std::vector<std::int64_t>;
 
@@ -151,14 +140,7 @@ TEST_F(RunQueries, ResultsRowsAndValues) {
   f.estimators = {"eskf"};
   const io::ResultTable t = query_results(*store_, f, {"gyro_bias_rmse_z"});
   ASSERT_EQ(run_numbers(t), (Numbers{2, 4, 5}));
-  const auto& columns = t.columns();
-  const auto column = [&](const std::string& name) {
-    for (std::size_t i = 0; i < columns.size(); ++i) {
-      if (columns[i].name == name) return i;
-    }
-    ADD_FAILURE() << "no column " << name;
-    return std::size_t{0};
-  };
+  const auto column = [&](const std::string& name) { return SharedResultsDbTest::column(t, name); };
   EXPECT_DOUBLE_EQ(std::get<double>(t.rows()[1][column("total_deg")]),
                    test::expected_total("eskf", 90, 4));
   EXPECT_DOUBLE_EQ(std::get<double>(t.rows()[2][column("q_rmse_z")]),
