@@ -12,6 +12,7 @@ option(IMURIG_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(IMURIG_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(IMURIG_BUILD_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 
+include(cmake/BuildSpeed.cmake)
 include(cmake/Warnings.cmake)
 include(cmake/Sanitizers.cmake)
 

@@ -16,7 +16,7 @@ constexpr double kNewtonRelTol = 1e-14;
 
 // Mean and scale of the points: the fit runs on (p − mean) / scale, so that every moment is of
 // order one whatever the units and offset (the hard iron can be many times the radius).
-struct Frame {
+struct CircleFrame {
   Eigen::Vector2d mean = Eigen::Vector2d::Zero();
   double scale = 0.0;  // largest |coordinate| after centring; 0 when all points coincide
 };
@@ -26,7 +26,7 @@ struct Moments {
   double xx = 0.0, yy = 0.0, xy = 0.0, xz = 0.0, yz = 0.0, zz = 0.0;
 };
 
-bool centre_and_scale(std::span<const Eigen::Vector2d> points, Frame& frame) {
+bool centre_and_scale(std::span<const Eigen::Vector2d> points, CircleFrame& frame) {
   Eigen::Vector2d sum = Eigen::Vector2d::Zero();
   for (const Eigen::Vector2d& p : points) {
     if (!p.allFinite()) return false;
@@ -42,7 +42,7 @@ bool centre_and_scale(std::span<const Eigen::Vector2d> points, Frame& frame) {
   return std::isfinite(scale);
 }
 
-Moments moments(std::span<const Eigen::Vector2d> points, const Frame& frame) {
+Moments moments(std::span<const Eigen::Vector2d> points, const CircleFrame& frame) {
   Moments m;
   for (const Eigen::Vector2d& p : points) {
     const Eigen::Vector2d q = (p - frame.mean) / frame.scale;
@@ -107,7 +107,7 @@ struct GeometricNormal {
   double cost = 0.0;
 };
 
-GeometricNormal geometric_normal(std::span<const Eigen::Vector2d> points, const Frame& frame,
+GeometricNormal geometric_normal(std::span<const Eigen::Vector2d> points, const CircleFrame& frame,
                                  const Eigen::Vector3d& theta) {
   GeometricNormal n;
   const Eigen::Vector2d c = theta.head<2>();
@@ -135,7 +135,8 @@ double condition_of(const Eigen::Matrix3d& jtj) {
 }
 
 // Covariance and condition number of a circle that is kOk, from the normal matrix at it.
-void add_statistics(std::span<const Eigen::Vector2d> points, const Frame& frame, CircleFit& fit) {
+void add_statistics(std::span<const Eigen::Vector2d> points, const CircleFrame& frame,
+                    CircleFit& fit) {
   const Eigen::Vector3d theta((fit.centre.x() - frame.mean.x()) / frame.scale,
                               (fit.centre.y() - frame.mean.y()) / frame.scale,
                               fit.radius / frame.scale);
@@ -184,7 +185,7 @@ CircleFit fit_circle_taubin(std::span<const Eigen::Vector2d> points) noexcept {
     fit.status = CircleFitStatus::kTooFewPoints;
     return fit;
   }
-  Frame frame;
+  CircleFrame frame;
   if (!centre_and_scale(points, frame)) {
     fit.status = CircleFitStatus::kNonFinite;
     return fit;
@@ -226,7 +227,7 @@ CircleFit fit_circle_taubin(std::span<const Eigen::Vector2d> points) noexcept {
 CircleFit refine_circle_geometric(std::span<const Eigen::Vector2d> points, const CircleFit& start,
                                   const CircleRefineOptions& options) noexcept {
   if (start.status != CircleFitStatus::kOk || points.size() < 3) return start;
-  Frame frame;
+  CircleFrame frame;
   if (!centre_and_scale(points, frame) || frame.scale == 0.0) return start;
 
   // Levenberg–Marquardt with Marquardt's diagonal scaling (JᵀJ + λ diag JᵀJ) δ = −Jᵀd, in the

@@ -1,7 +1,5 @@
 #include "estimators/ellipse_fit.hpp"
 
-#include <Eigen/Eigenvalues>
-#include <Eigen/LU>
 #include <cmath>
 #include <optional>
 
@@ -16,10 +14,10 @@ using detail::MatD;
 using detail::ParamVec;
 using detail::VecD;
 
-constexpr std::size_t kMinPoints = 6;
-constexpr double kCollinearRelTol = 1e-12;  // λmin/λmax of the scatter below: a line
+constexpr std::size_t kMinEllipsePoints = 6;
+constexpr double kEllipseCollinearRelTol = 1e-12;  // λmin/λmax of the scatter below: a line
 
-struct Start {
+struct EllipseStart {
   Eigen::Vector2d centre;  // scaled frame
   Eigen::Matrix2d shape;   // L with ‖L (q − c)‖ = 1
 };
@@ -27,7 +25,8 @@ struct Start {
 // Halíř & Flusser (1998), "Numerically stable direct least squares fitting of ellipses": the conic
 // a x² + b xy + c y² + d x + e y + f = 0 minimising the algebraic distance under 4ac − b² = 1,
 // split into its quadratic (D1) and linear (D2) parts so that only a 3×3 eigenproblem remains.
-std::optional<Start> direct_fit(std::span<const Eigen::Vector2d> points, const Frame<2>& frame) {
+std::optional<EllipseStart> direct_fit(std::span<const Eigen::Vector2d> points,
+                                       const Frame<2>& frame) {
   Eigen::Matrix3d s1 = Eigen::Matrix3d::Zero();
   Eigen::Matrix3d s2 = Eigen::Matrix3d::Zero();
   Eigen::Matrix3d s3 = Eigen::Matrix3d::Zero();
@@ -39,30 +38,33 @@ std::optional<Start> direct_fit(std::span<const Eigen::Vector2d> points, const F
     s2.noalias() += d1 * d2.transpose();
     s3.noalias() += d2 * d2.transpose();
   }
-  const Eigen::FullPivLU<Eigen::Matrix3d> lu3(s3);
-  if (!lu3.isInvertible()) return std::nullopt;
-  const Eigen::Matrix3d t = -lu3.solve(s2.transpose());
+  const std::optional<Eigen::MatrixXd> s3_solved = dense::solve_full_pivot(s3, s2.transpose());
+  if (!s3_solved) return std::nullopt;
+  const Eigen::Matrix3d t = -*s3_solved;
   const Eigen::Matrix3d m = s1 + s2 * t;
   // C1⁻¹ M with C1 = [[0, 0, 2], [0, −1, 0], [2, 0, 0]].
   Eigen::Matrix3d reduced;
   reduced.row(0) = m.row(2) / 2.0;
   reduced.row(1) = -m.row(1);
   reduced.row(2) = m.row(0) / 2.0;
-  const Eigen::EigenSolver<Eigen::Matrix3d> eig(reduced);
-  if (eig.info() != Eigen::Success) return std::nullopt;
+  const std::optional<dense::GeneralEigen> eig = dense::general_eigen(reduced);
+  if (!eig) return std::nullopt;
   for (int k = 0; k < 3; ++k) {
-    const Eigen::Vector3d a1 = eig.eigenvectors().col(k).real();
+    const Eigen::Vector3d a1 = eig->vectors.col(k).real();
     if (!(4.0 * a1(0) * a1(2) - a1(1) * a1(1) > 0.0)) continue;  // the ellipse's eigenvector
     const Eigen::Vector3d a2 = t * a1;
     // Centre: gradient zero, [[2a, b], [b, 2c]] c = −[d, e]; then (q − c)ᵀ M (q − c) = −conic(c).
     Eigen::Matrix2d quad;
     quad << a1(0), a1(1) / 2.0, a1(1) / 2.0, a1(2);
-    const Eigen::Vector2d centre = (2.0 * quad).fullPivLu().solve(-a2.head<2>());
+    const std::optional<Eigen::MatrixXd> centre_solved =
+        dense::solve_full_pivot(2.0 * quad, -a2.head<2>());
+    if (!centre_solved) continue;
+    const Eigen::Vector2d centre = *centre_solved;
     const double at_centre =
         centre.dot(quad * centre) + a2(0) * centre.x() + a2(1) * centre.y() + a2(2);
     const Eigen::Matrix2d a = quad / -at_centre;
     if (!centre.allFinite() || !a.allFinite() || !detail::positive_definite<2>(a)) continue;
-    return Start{centre, detail::spd_sqrt<2>(a)};
+    return EllipseStart{centre, detail::spd_sqrt<2>(a)};
   }
   return std::nullopt;
 }
@@ -91,7 +93,7 @@ EllipseFit fit_ellipse(std::span<const Eigen::Vector2d> points,
                        const EllipseFitOptions& options) noexcept {
   EllipseFit fit;
   fit.points = points.size();
-  if (points.size() < kMinPoints) {
+  if (points.size() < kMinEllipsePoints) {
     fit.status = EllipseFitStatus::kTooFewPoints;
     return fit;
   }
@@ -105,12 +107,12 @@ EllipseFit fit_ellipse(std::span<const Eigen::Vector2d> points,
     return fit;
   }
   const Eigen::Vector2d scatter = detail::scatter_eigenvalues<2>(points, frame);
-  if (!(scatter(0) > kCollinearRelTol * scatter(1))) {
+  if (!(scatter(0) > kEllipseCollinearRelTol * scatter(1))) {
     fit.status = EllipseFitStatus::kCollinear;
     return fit;
   }
 
-  std::optional<Start> start = direct_fit(points, frame);
+  std::optional<EllipseStart> start = direct_fit(points, frame);
   fit.direct_start = start.has_value();
   if (!start) {
     const CircleFit circle = fit_circle_taubin(points);
@@ -118,8 +120,8 @@ EllipseFit fit_ellipse(std::span<const Eigen::Vector2d> points,
       fit.status = EllipseFitStatus::kNotAnEllipse;
       return fit;
     }
-    start = Start{(circle.centre - frame.mean) / frame.scale,
-                  Eigen::Matrix2d::Identity() * (frame.scale / circle.radius)};
+    start = EllipseStart{(circle.centre - frame.mean) / frame.scale,
+                         Eigen::Matrix2d::Identity() * (frame.scale / circle.radius)};
   }
   const detail::Refined<2> refined =
       detail::refine<2>(points, frame, detail::pack<2>(start->centre, start->shape),

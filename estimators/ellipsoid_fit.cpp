@@ -1,7 +1,5 @@
 #include "estimators/ellipsoid_fit.hpp"
 
-#include <Eigen/Eigenvalues>
-#include <Eigen/LU>
 #include <cmath>
 #include <optional>
 
@@ -12,9 +10,9 @@ namespace {
 
 using detail::Frame;
 
-constexpr std::size_t kMinPoints = 12;
+constexpr std::size_t kMinEllipsoidPoints = 12;
 
-struct Start {
+struct EllipsoidStart {
   Vec3 centre;  // scaled frame
   Mat3 shape;   // L with ‖L (q − c)‖ = 1
 };
@@ -26,25 +24,27 @@ using Mat4 = Eigen::Matrix4d;
 
 // Quadric a x² + b y² + c z² + 2f yz + 2g xz + 2h xy + 2p x + 2q y + 2r z + d = 0 as the
 // centre c and the A of (q − c)ᵀ A (q − c) = 1; nullopt unless it is a bounded ellipsoid.
-std::optional<Start> ellipsoid_of(const Vec10& v) {
+std::optional<EllipsoidStart> ellipsoid_of(const Vec10& v) {
   Mat3 m;
   m << v(0), v(5), v(4),  //
       v(5), v(1), v(3),   //
       v(4), v(3), v(2);
   const Vec3 lin(v(6), v(7), v(8));
-  const Vec3 centre = m.fullPivLu().solve(-lin);
+  const std::optional<Eigen::MatrixXd> centre_solved = dense::solve_full_pivot(m, -lin);
+  if (!centre_solved) return std::nullopt;  // a singular M is no ellipsoid
+  const Vec3 centre = *centre_solved;
   const double at_centre = v(9) - centre.dot(m * centre);  // d − cᵀMc, since M c = −lin
   const Mat3 a = m / -at_centre;
   if (!centre.allFinite() || !a.allFinite() || !detail::positive_definite<3>(a)) {
     return std::nullopt;
   }
-  return Start{centre, detail::spd_sqrt<3>(a)};
+  return EllipsoidStart{centre, detail::spd_sqrt<3>(a)};
 }
 
 // Li & Griffiths (2004): minimise ‖D v‖² subject to vᵀ C v = 1 (k = 4). With S = DᵀD split into
 // the quadratic (6) and linear (4) parts, v1 is the eigenvector of C1⁻¹(S11 − S12 S22⁻¹ S21) of
 // the largest eigenvalue and v2 = −S22⁻¹ S21 v1.
-std::optional<Start> direct_fit(std::span<const Vec3> points, const Frame<3>& frame) {
+std::optional<EllipsoidStart> direct_fit(std::span<const Vec3> points, const Frame<3>& frame) {
   Mat10 s = Mat10::Zero();
   for (const Vec3& p : points) {
     const Vec3 q = (p - frame.mean) / frame.scale;
@@ -56,31 +56,33 @@ std::optional<Start> direct_fit(std::span<const Vec3> points, const Frame<3>& fr
   const Mat6 s11 = s.topLeftCorner<6, 6>();
   const Eigen::Matrix<double, 6, 4> s12 = s.topRightCorner<6, 4>();
   const Mat4 s22 = s.bottomRightCorner<4, 4>();
-  const Eigen::FullPivLU<Mat4> lu22(s22);
-  if (!lu22.isInvertible()) return std::nullopt;
-  const Eigen::Matrix<double, 4, 6> t = -lu22.solve(s12.transpose());
+  const std::optional<Eigen::MatrixXd> s22_solved = dense::solve_full_pivot(s22, s12.transpose());
+  if (!s22_solved) return std::nullopt;
+  const Eigen::Matrix<double, 4, 6> t = -*s22_solved;
   const Mat6 reduced = s11 + s12 * t;
   constexpr double k = 4.0;
   Mat6 c = Mat6::Zero();
   c.topLeftCorner<3, 3>().setConstant(k / 2.0 - 1.0);
   c.topLeftCorner<3, 3>().diagonal().setConstant(-1.0);
   c.bottomRightCorner<3, 3>().diagonal().setConstant(-k);
-  const Eigen::EigenSolver<Mat6> eig(c.inverse() * reduced);
-  if (eig.info() != Eigen::Success) return std::nullopt;
+  const std::optional<Eigen::MatrixXd> c_inverse = dense::inverse_full_pivot(c);
+  if (!c_inverse) return std::nullopt;
+  const std::optional<dense::GeneralEigen> eig = dense::general_eigen(*c_inverse * reduced);
+  if (!eig) return std::nullopt;
   int best = -1;
   for (int i = 0; i < 6; ++i) {
-    if (std::abs(eig.eigenvalues()(i).imag()) > 0.0) continue;
-    if (best < 0 || eig.eigenvalues()(i).real() > eig.eigenvalues()(best).real()) best = i;
+    if (std::abs(eig->values(i).imag()) > 0.0) continue;
+    if (best < 0 || eig->values(i).real() > eig->values(best).real()) best = i;
   }
-  if (best < 0 || !(eig.eigenvalues()(best).real() > 0.0)) return std::nullopt;
+  if (best < 0 || !(eig->values(best).real() > 0.0)) return std::nullopt;
   Vec10 v;
-  v.head<6>() = eig.eigenvectors().col(best).real();
+  v.head<6>() = eig->vectors.col(best).real();
   v.tail<4>() = t * v.head<6>();
   return ellipsoid_of(v);
 }
 
 // Fallback: least-squares sphere, ‖q‖² = 2 qᵀc + k (linear in c, k), R² = k + ‖c‖².
-std::optional<Start> sphere_fit(std::span<const Vec3> points, const Frame<3>& frame) {
+std::optional<EllipsoidStart> sphere_fit(std::span<const Vec3> points, const Frame<3>& frame) {
   Mat4 ata = Mat4::Zero();
   Eigen::Vector4d atb = Eigen::Vector4d::Zero();
   for (const Vec3& p : points) {
@@ -89,13 +91,13 @@ std::optional<Start> sphere_fit(std::span<const Vec3> points, const Frame<3>& fr
     ata.noalias() += row * row.transpose();
     atb += row * q.squaredNorm();
   }
-  const Eigen::FullPivLU<Mat4> lu(ata);
-  if (!lu.isInvertible()) return std::nullopt;
-  const Eigen::Vector4d x = lu.solve(atb);
+  const std::optional<Eigen::MatrixXd> solved = dense::solve_full_pivot(ata, atb);
+  if (!solved) return std::nullopt;
+  const Eigen::Vector4d x = *solved;
   const Vec3 centre = x.head<3>();
   const double r2 = x(3) + centre.squaredNorm();
   if (!(r2 > 0.0) || !centre.allFinite()) return std::nullopt;
-  return Start{centre, Mat3::Identity() / std::sqrt(r2)};
+  return EllipsoidStart{centre, Mat3::Identity() / std::sqrt(r2)};
 }
 
 }  // namespace
@@ -122,7 +124,7 @@ EllipsoidFit fit_ellipsoid(std::span<const Vec3> points,
                            const EllipsoidFitOptions& options) noexcept {
   EllipsoidFit fit;
   fit.points = points.size();
-  if (points.size() < kMinPoints) {
+  if (points.size() < kMinEllipsoidPoints) {
     fit.status = EllipsoidFitStatus::kTooFewPoints;
     return fit;
   }
@@ -142,7 +144,7 @@ EllipsoidFit fit_ellipsoid(std::span<const Vec3> points,
     return fit;
   }
 
-  std::optional<Start> start = direct_fit(points, frame);
+  std::optional<EllipsoidStart> start = direct_fit(points, frame);
   fit.direct_start = start.has_value();
   if (!start) start = sphere_fit(points, frame);
   if (!start) {

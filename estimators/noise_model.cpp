@@ -10,7 +10,6 @@
 namespace imurig::est {
 namespace {
 
-constexpr double kStandardGravity = 9.80665;  // the "g" of mg (ISO 80000-3)
 constexpr double kTwoLn2OverPi = kBiasInstabilityFactor * kBiasInstabilityFactor;
 
 void check_term(const TermValue& v, const std::string& field) {

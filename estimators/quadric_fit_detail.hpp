@@ -14,12 +14,13 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
-#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <span>
+
+#include "estimators/dense_solvers.hpp"
 
 namespace imurig::est::detail {
 
@@ -96,8 +97,7 @@ VecD<D> scatter_eigenvalues(std::span<const VecD<D>> points, const Frame<D>& fra
     s.noalias() += q * q.transpose();
   }
   s /= static_cast<double>(points.size());
-  const Eigen::SelfAdjointEigenSolver<MatD<D>> eig(s, Eigen::EigenvaluesOnly);
-  return eig.eigenvalues();
+  return dense::symmetric_eigenvalues(s);
 }
 
 template <int D>
@@ -154,10 +154,10 @@ double equilibrated_condition(const ParamMat<D>& jtj) {
   if (!(diag.minCoeff() > 0.0)) return std::numeric_limits<double>::infinity();
   const ParamVec<D> s = diag.cwiseSqrt().cwiseInverse();
   const ParamMat<D> scaled = s.asDiagonal() * jtj * s.asDiagonal();
-  const Eigen::SelfAdjointEigenSolver<ParamMat<D>> eig(scaled, Eigen::EigenvaluesOnly);
-  const double lo = eig.eigenvalues()(0);
+  const Eigen::VectorXd eigenvalues = dense::symmetric_eigenvalues(scaled);
+  const double lo = eigenvalues(0);
   if (!(lo > 0.0)) return std::numeric_limits<double>::infinity();
-  return eig.eigenvalues()(kQuadricParams<D> - 1) / lo;
+  return eigenvalues(kQuadricParams<D> - 1) / lo;
 }
 
 template <int D>
@@ -182,7 +182,7 @@ Refined<D> refine(std::span<const VecD<D>> points, const Frame<D>& frame, const 
     ParamMat<D> a = out.normal.jtj;
     a.diagonal() *= 1.0 + lambda;
     a.diagonal().array() += 1e-300;  // keeps LDLT defined for an all-zero column
-    const ParamVec<D> delta = a.ldlt().solve(-out.normal.jte);
+    const ParamVec<D> delta = dense::solve_ldlt(a, -out.normal.jte);
     if (!delta.allFinite()) break;
     const ParamVec<D> trial = out.theta + delta;
     bool accepted = false;
@@ -214,9 +214,8 @@ Refined<D> refine(std::span<const VecD<D>> points, const Frame<D>& frame, const 
 /// Symmetric positive definite square root (and its use: L from A of (p − c)ᵀ A (p − c) = 1).
 template <int D>
 MatD<D> spd_sqrt(const MatD<D>& a) {
-  const Eigen::SelfAdjointEigenSolver<MatD<D>> eig(a);
-  return eig.eigenvectors() * eig.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal() *
-         eig.eigenvectors().transpose();
+  const dense::SymmetricEigen eig = dense::symmetric_eigen(a);
+  return eig.vectors * eig.values.cwiseMax(0.0).cwiseSqrt().asDiagonal() * eig.vectors.transpose();
 }
 
 /// The calibration in the points' units from the scaled solution: hard iron b, soft iron W
@@ -256,15 +255,15 @@ Sigmas<D> sigmas_of(const Refined<D>& r, const Frame<D>& frame, std::size_t n_po
   constexpr int kP = kQuadricParams<D>;
   constexpr int kOut = D + D * D + 1;
   if (n_points <= static_cast<std::size_t>(kP)) return s;
-  const Eigen::FullPivLU<ParamMat<D>> lu(r.normal.jtj);
-  if (!lu.isInvertible()) {
+  const std::optional<Eigen::MatrixXd> jtj_inverse = dense::inverse_full_pivot(r.normal.jtj);
+  if (!jtj_inverse) {
     s.centre.setConstant(std::numeric_limits<double>::infinity());
     s.soft_iron.setConstant(std::numeric_limits<double>::infinity());
     s.radius = std::numeric_limits<double>::infinity();
     return s;
   }
   const double sigma2 = r.normal.cost / static_cast<double>(n_points - kP);
-  const ParamMat<D> cov = sigma2 * lu.inverse();
+  const ParamMat<D> cov = sigma2 * *jtj_inverse;
   auto outputs = [&frame](const ParamVec<D>& theta) {
     const Geometry<D> g = geometry_of<D>(theta, frame);
     Eigen::Matrix<double, kOut, 1> y;

@@ -1,30 +1,37 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer targets (the `fuzz` preset: clang, ASan + UBSan) and runs each one over a
-# copy of its committed corpus tests/fuzz/corpus/<name>/ (a target fuzz_<name>).
+# Builds the libFuzzer targets (in the `asan` preset's tree: clang, ASan + UBSan) and runs each one
+# over a copy of its committed corpus tests/fuzz/corpus/<name>/ (a target fuzz_<name>).
 #
-#   scripts/fuzz_replay.sh          deterministic replay, as CI runs it: -seed=1 -runs=20000
-#   scripts/fuzz_replay.sh --long   soak: each target for IMURIG_FUZZ_SECONDS (default 600) s
+#   scripts/fuzz_replay.sh              deterministic replay, as CI runs it: -seed=1 -runs=20000
+#   scripts/fuzz_replay.sh --long       soak: each target for IMURIG_FUZZ_SECONDS (default 600) s
+#   scripts/fuzz_replay.sh --no-build   replay without building first (scripts/test.sh has built
+#                                       the whole asan tree already)
 #
 # The corpus is copied to a temporary directory first, because libFuzzer adds the inputs it finds
 # to its corpus directory and the committed corpus must not change. Crash inputs are written to
-# build/fuzz/artifacts/. Prints one summary line per target; exits non-zero on any finding.
+# build/asan/fuzz-artifacts/. Prints one summary line per target; exits non-zero on any finding.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 mode=replay
-case "${1:-}" in
-  "") ;;
-  --long) mode=long ;;
-  -h|--help) sed -n '2,10p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
-  *) echo "fuzz_replay: unknown argument '$1' (expected --long)" >&2; exit 2 ;;
-esac
+build=1
+for arg in "$@"; do
+  case "$arg" in
+    --long) mode=long ;;
+    --no-build) build=0 ;;
+    -h|--help) sed -n '2,12p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    *) echo "fuzz_replay: unknown argument '$arg' (expected --long or --no-build)" >&2; exit 2 ;;
+  esac
+done
 
 jobs=${IMURIG_JOBS:-$(nproc)}
-cmake --preset fuzz >/dev/null
-cmake --build --preset fuzz -j "$jobs" --target fuzz_all  # only the fuzz targets and what they link
+if [ "$build" -eq 1 ]; then
+  cmake --preset asan >/dev/null
+  cmake --build --preset asan -j "$jobs" --target fuzz_all  # only the fuzz targets
+fi
 
-bin_dir=build/fuzz/tests/fuzz
-artifacts=build/fuzz/artifacts
+bin_dir=build/asan/tests/fuzz
+artifacts=build/asan/fuzz-artifacts
 mkdir -p "$artifacts"
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT

@@ -7,6 +7,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
+export CCACHE_BASEDIR=${CCACHE_BASEDIR:-$PWD} CCACHE_NOHASHDIR=${CCACHE_NOHASHDIR:-1}
 cmake --preset release >/dev/null
 cmake --build --preset release --target rig -j "${IMURIG_JOBS:-$(nproc)}"
 if [ -e rig.db ]; then

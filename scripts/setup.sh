@@ -4,9 +4,9 @@
 set -euo pipefail
 
 packages=(
-  # toolchain
+  # toolchain (mold: the fast linker; ccache: cheap rebuilds across branches and checkouts)
   build-essential cmake ninja-build pkg-config git
-  clang clang-format libclang-rt-14-dev
+  clang clang-format libclang-rt-14-dev mold ccache
   # libraries
   libeigen3-dev libcli11-dev nlohmann-json3-dev libfmt-dev
   libserialport-dev libsqlite3-dev libboost-dev

@@ -4,14 +4,10 @@
 
 #include "firmware-protocol/crc32.hpp"
 #include "firmware-protocol/firmware/bno055_registers.hpp"
+#include "firmware-protocol/firmware/ticks.hpp"
 
 namespace imurig::fw {
 namespace {
-
-/// True once `now` has reached `tick` (wrap-safe within 2^31 µs).
-constexpr bool reached(std::uint32_t now, std::uint32_t tick) {
-  return static_cast<std::int32_t>(now - tick) >= 0;
-}
 
 constexpr std::uint64_t kMinFreeBytes = 64 * 1024;  // to start a recording without a duration
 // The sampler compares 32-bit ticks, valid within 2^31 µs: a longer duration's end is handed to
@@ -122,7 +118,7 @@ PollHint Module::hint() {
   auto wake = [&h, now](std::uint32_t t) {
     if (!h.has_wake || static_cast<std::int32_t>(t - h.wake_tick) < 0) {
       h.has_wake = true;
-      h.wake_tick = reached(now, t) ? now : t;
+      h.wake_tick = tick_reached(now, t) ? now : t;
     }
   };
   if (skipped_for_slack_) {
@@ -159,7 +155,7 @@ void Module::step_sensor() {
   if (sensor_phase_ != SensorPhase::kConfiguring) {
     // While nothing samples, check now and then that the chip still answers; a chip that was
     // lost is probed and configured again (it may have been reset into CONFIG mode).
-    if (sampler_.active() || !reached(now_, sensor_check_tick_ + kSensorCheckPeriodUs)) return;
+    if (sampler_.active() || !tick_reached(now_, sensor_check_tick_ + kSensorCheckPeriodUs)) return;
     sensor_check_tick_ = now_;
     if (sensor_phase_ == SensorPhase::kOk) {
       std::array<std::uint8_t, 1> id{};
@@ -393,7 +389,7 @@ void Module::step_recording_storage() {
         return;
       }
       if (stored_bytes_ != synced_bytes_ &&
-          reached(now_, last_sync_tick_ + options_.sync_period_ms * 1000)) {
+          tick_reached(now_, last_sync_tick_ + options_.sync_period_ms * 1000)) {
         if (!fits(options_.budget_storage_write_us)) return;
         last_sync_tick_ = now_;
         if (hal_.storage.sync() == hal::Status::kOk) {
@@ -1079,8 +1075,8 @@ void Module::step_stream() {
   StreamRing& ring = sampler_.stream_ring();
   const std::size_t waiting = ring.size();
   if (waiting == 0 || (!ended && waiting < kStreamWakeBytes &&
-                       !reached(now_, stream_last_flush_ + options_.stream_flush_ms * 1000))) {
-    if (waiting == 0 && reached(now_, stream_last_flush_ + options_.stream_flush_ms * 1000)) {
+                       !tick_reached(now_, stream_last_flush_ + options_.stream_flush_ms * 1000))) {
+    if (waiting == 0 && tick_reached(now_, stream_last_flush_ + options_.stream_flush_ms * 1000)) {
       stream_last_flush_ = now_;  // nothing to send this period
     }
     if (ended) stop_stream();

@@ -1,14 +1,10 @@
 #include "firmware-protocol/firmware/sampler.hpp"
+#include "firmware-protocol/firmware/ticks.hpp"
 
 #include <array>
 
 namespace imurig::fw {
 namespace {
-
-/// True once `now` has reached `tick` (wrap-safe within 2^31 µs).
-constexpr bool reached(std::uint32_t now, std::uint32_t tick) {
-  return static_cast<std::int32_t>(now - tick) >= 0;
-}
 
 /// Advances a due deadline past `now` by whole periods: the newest slot not after `now` is
 /// taken, the ones before it are skipped. Returns that slot; `skipped` counts the others.
@@ -124,12 +120,12 @@ void Sampler::service() {
   // Bounded: at most a few rounds even if the reads themselves take longer than a period.
   for (int round = 0; round < 4; ++round) {
     const std::uint32_t now = hal_.clock.now_us();
-    const bool imu_due = reached(now, imu_next_);
-    const bool mag_due = mag_period_ != 0 && reached(now, mag_next_);
-    const bool temp_due = temp_period_ != 0 && reached(now, temp_next_);
+    const bool imu_due = tick_reached(now, imu_next_);
+    const bool mag_due = mag_period_ != 0 && tick_reached(now, mag_next_);
+    const bool temp_due = temp_period_ != 0 && tick_reached(now, temp_next_);
     if (!imu_due && !mag_due && !temp_due) break;
 
-    if (writer_ != nullptr && has_end_ && reached(next_deadline(), end_tick_)) {
+    if (writer_ != nullptr && has_end_ && tick_reached(next_deadline(), end_tick_)) {
       // Duration reached: slots from end_tick on belong to no recording.
       writer_ = nullptr;
       ended_.store(true, std::memory_order_release);

@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "estimators/noise_model.hpp"
+#include "rig/analysis/analysis_util.hpp"
 #include "rig/analysis/run_estimators.hpp"
 #include "rig/io/noise_model_io.hpp"
 
@@ -16,10 +17,6 @@ namespace imurig::analysis {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-double seconds_since(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
 
 // Runs task(i) for i in [0, n) on `threads` workers (0: one per core). Each task writes only its
 // own slot, so the results do not depend on the thread count or the schedule. The first
@@ -46,10 +43,6 @@ void parallel_for(std::size_t n, unsigned threads, const Task& task) {
   worker();
   for (std::thread& t : pool) t.join();
   if (failure) std::rethrow_exception(failure);
-}
-
-nlohmann::json vec_json(const Vec3& v) {
-  return nlohmann::json::array({v.x(), v.y(), v.z()});
 }
 
 std::optional<double> parse_number(std::string_view text) {

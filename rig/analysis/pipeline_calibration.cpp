@@ -5,15 +5,12 @@
 #include <string>
 
 #include "estimators/initialisation.hpp"
+#include "rig/analysis/analysis_util.hpp"
 #include "rig/analysis/pipeline.hpp"
 #include "rig/io/float_format.hpp"
 
 namespace imurig::analysis {
 namespace {
-
-nlohmann::json vec_json(const Vec3& v) {
-  return nlohmann::json::array({v.x(), v.y(), v.z()});
-}
 
 // NaN has no JSON form; null says "not computed" (nlohmann would write null anyway, this keeps
 // the intent visible and the value comparable).

@@ -6,6 +6,7 @@
 
 #include "db/metric_rows.hpp"
 #include "db/sqlite.hpp"
+#include "rig/analysis/analysis_util.hpp"
 #include "rig/analysis/recorded_samples.hpp"
 #include "rig/analysis/run_estimators.hpp"
 
@@ -13,10 +14,6 @@ namespace imurig::analysis {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-double seconds_since(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
 
 db::RunRecord require_run(db::Store& store, db::RunId id) {
   std::optional<db::RunRecord> run = store.run(id);

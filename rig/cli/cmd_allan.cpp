@@ -201,7 +201,7 @@ void add_allan_command(CLI::App& app) {
   cmd->callback([options] { run_allan(*options); });
 }
 
-const CommandRegistration kRegistration{30, add_allan_command};
+const CommandRegistration kAllanRegistration{30, add_allan_command};
 
 }  // namespace
 }  // namespace imurig::cli

@@ -128,7 +128,7 @@ void add_analyze_command(CLI::App& app) {
 }
 
 namespace {
-const CommandRegistration kRegistration{75, add_analyze_command};
+const CommandRegistration kAnalyzeRegistration{75, add_analyze_command};
 }  // namespace
 
 }  // namespace imurig::cli

@@ -553,7 +553,7 @@ void add_calibrate_command(CLI::App& app) {
   b->callback([bias] { run_bias(*bias); });
 }
 
-const CommandRegistration kRegistration{40, add_calibrate_command};
+const CommandRegistration kCalibrateRegistration{40, add_calibrate_command};
 
 }  // namespace
 }  // namespace imurig::cli

@@ -94,7 +94,7 @@ void add_compare_command(CLI::App& app) {
 }
 
 namespace {
-const CommandRegistration kRegistration{89, add_compare_command};
+const CommandRegistration kCompareRegistration{89, add_compare_command};
 }  // namespace
 
 }  // namespace imurig::cli

@@ -91,7 +91,7 @@ void add_db_command(CLI::App& app) {
 }
 
 namespace {
-const CommandRegistration kRegistration{92, add_db_command};
+const CommandRegistration kDbRegistration{92, add_db_command};
 }  // namespace
 
 }  // namespace imurig::cli

@@ -200,7 +200,7 @@ void add_estimate_command(CLI::App& app) {
 }
 
 namespace {
-const CommandRegistration kRegistration{20, add_estimate_command};
+const CommandRegistration kEstimateRegistration{20, add_estimate_command};
 }  // namespace
 
 }  // namespace imurig::cli

@@ -121,7 +121,7 @@ void add_export_command(CLI::App& app) {
   n->callback([noise] { run_export_noise(*noise); });
 }
 
-const CommandRegistration kRegistration{96, add_export_command};
+const CommandRegistration kExportRegistration{96, add_export_command};
 
 }  // namespace
 }  // namespace imurig::cli

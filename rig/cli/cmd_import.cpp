@@ -83,7 +83,7 @@ void add_import_command(CLI::App& app) {
   cmd->callback([o] { run_import(*o); });
 }
 
-const CommandRegistration kRegistration{97, add_import_command};
+const CommandRegistration kImportRegistration{97, add_import_command};
 
 }  // namespace
 }  // namespace imurig::cli

@@ -302,7 +302,7 @@ void add_module_command(CLI::App& app) {
   stream->callback([options] { run_stream(*options); });
 }
 
-const CommandRegistration kRegistration{55, add_module_command};
+const CommandRegistration kModuleRegistration{55, add_module_command};
 
 }  // namespace
 }  // namespace imurig::cli

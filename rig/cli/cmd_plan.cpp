@@ -275,7 +275,7 @@ void add_plan_command(CLI::App& app) {
   cmd->callback([options] { run_plan(*options); });
 }
 
-const CommandRegistration kRegistration{70, add_plan_command};
+const CommandRegistration kPlanRegistration{70, add_plan_command};
 
 }  // namespace
 }  // namespace imurig::cli

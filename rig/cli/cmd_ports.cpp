@@ -108,7 +108,7 @@ void add_ports_command(CLI::App& app) {
   cmd->callback([options] { run_ports(*options); });
 }
 
-const CommandRegistration kRegistration{50, add_ports_command};
+const CommandRegistration kPortsRegistration{50, add_ports_command};
 
 }  // namespace
 }  // namespace imurig::cli

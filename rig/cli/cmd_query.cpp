@@ -112,7 +112,7 @@ void add_query_command(CLI::App& app) {
 }
 
 namespace {
-const CommandRegistration kRegistration{88, add_query_command};
+const CommandRegistration kQueryRegistration{88, add_query_command};
 }  // namespace
 
 }  // namespace imurig::cli

@@ -84,7 +84,7 @@ void add_report_command(CLI::App& app) {
   cmd->callback([options] { run_report(*options); });
 }
 
-const CommandRegistration kRegistration{95, add_report_command};
+const CommandRegistration kReportRegistration{95, add_report_command};
 
 }  // namespace
 }  // namespace imurig::cli

@@ -311,7 +311,7 @@ void add_run_commands(CLI::App& app) {
   status->callback([s] { show_status(*s); });
 }
 
-const CommandRegistration kRegistration{85, add_run_commands};
+const CommandRegistration kRunRegistration{85, add_run_commands};
 
 }  // namespace
 }  // namespace imurig::cli

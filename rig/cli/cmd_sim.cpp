@@ -230,7 +230,7 @@ void add_sim_command(CLI::App& app) {
   cmd->callback([o] { run_sim(*o); });
 }
 
-const CommandRegistration kRegistration{65, add_sim_command};
+const CommandRegistration kSimRegistration{65, add_sim_command};
 
 }  // namespace
 }  // namespace imurig::cli

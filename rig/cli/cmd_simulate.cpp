@@ -231,7 +231,7 @@ void add_simulate_command(CLI::App& app) {
 }
 
 namespace {
-const CommandRegistration kRegistration{10, add_simulate_command};
+const CommandRegistration kSimulateRegistration{10, add_simulate_command};
 }  // namespace
 
 }  // namespace imurig::cli

@@ -345,7 +345,7 @@ void add_table_command(CLI::App& app) {
   action("clear", "Clear the persisting warnings (the only way out of a fault)", Action::kClear);
 }
 
-const CommandRegistration kRegistration{60, add_table_command};
+const CommandRegistration kTableRegistration{60, add_table_command};
 
 }  // namespace
 }  // namespace imurig::cli

@@ -12,6 +12,7 @@
 #include "rig/io/gnuplot.hpp"
 #include "rig/io/text_file.hpp"
 #include "rig/report/html.hpp"
+#include "rig/report/run_data.hpp"
 #include "rig/report/run_report.hpp"
 
 namespace imurig::report {
@@ -27,10 +28,6 @@ std::vector<db::RunRecord> latest_attempts(const std::vector<db::RunRecord>& run
   std::vector<db::RunRecord> out;
   for (auto& [slot, r] : by_slot) out.push_back(std::move(r));
   return out;
-}
-
-bool wanted(const std::vector<std::string>& filter, const std::string& name) {
-  return filter.empty() || std::find(filter.begin(), filter.end(), name) != filter.end();
 }
 
 std::string or_dash(const std::string& s) {
@@ -53,7 +50,7 @@ std::vector<XyLine> rmse_against_rate(db::Store& store, db::CampaignId campaign,
     std::map<std::string, db::AnalysisRecord> newest;
     std::vector<std::string> order;
     for (db::AnalysisRecord& a : store.load_analyses(id)) {
-      if (a.init_mode != init_mode || !wanted(estimators, a.estimator)) continue;
+      if (a.init_mode != init_mode || !selected_by(estimators, a.estimator)) continue;
       if (!newest.count(a.estimator)) order.push_back(a.estimator);
       newest[a.estimator] = std::move(a);
     }

@@ -18,10 +18,6 @@ void read_number(const nlohmann::json& j, const char* key, T& out) {
   if (j.is_object() && j.contains(key) && j[key].is_number()) out = j[key].get<T>();
 }
 
-bool wanted(const std::vector<std::string>& filter, const std::string& name) {
-  return filter.empty() || std::find(filter.begin(), filter.end(), name) != filter.end();
-}
-
 }  // namespace
 
 std::string_view to_string(EstimateSource source) {
@@ -100,7 +96,7 @@ RunReportData load_run_report_data(db::Store& store, const db::RunRecord& run,
   // Newest analysis per estimator × init mode (load_analyses is oldest first).
   std::map<std::pair<std::string, std::string>, std::size_t> newest;
   for (std::size_t i = 0; i < d.analyses.size(); ++i) {
-    if (!wanted(options.estimators, d.analyses[i].estimator)) continue;
+    if (!selected_by(options.estimators, d.analyses[i].estimator)) continue;
     newest[{d.analyses[i].estimator, d.analyses[i].init_mode}] = i;
   }
   // Keep the pipeline's order (registry order, paper before aligned) by sorting on analysis id.

@@ -11,6 +11,7 @@
 // the recomputed metrics equal the stored ones.
 #pragma once
 
+#include <algorithm>
 #include <optional>
 #include <string>
 #include <vector>
@@ -22,6 +23,11 @@
 #include "rig/module/recording_decoder.hpp"
 
 namespace imurig::report {
+
+/// True when `name` passes a --estimators style filter (an empty filter passes everything).
+inline bool selected_by(const std::vector<std::string>& filter, const std::string& name) {
+  return filter.empty() || std::find(filter.begin(), filter.end(), name) != filter.end();
+}
 
 /// The report's one decode of a stored recording's bytes: analysis::decode_stored_recording
 /// (module recording files and imported samples CSVs). Throws analysis::PipelineError (a

@@ -1,4 +1,5 @@
 #include "rig/sim/line_noise_stream.hpp"
+#include "rig/common/random.hpp"
 
 #include <random>
 #include <stdexcept>
@@ -6,10 +7,6 @@
 
 namespace imurig::sim {
 namespace {
-
-double uniform01(std::mt19937_64& rng) {
-  return static_cast<double>(rng() >> 11) * 0x1.0p-53;
-}
 
 void check_rates(const rig::LineFaults& f, const char* direction) {
   auto bad = [](double r) { return !(r >= 0.0 && r <= 1.0); };

@@ -7,8 +7,6 @@
 namespace imurig::sim {
 namespace {
 
-constexpr double kStandardGravity = 9.80665;  // datasheet "mg" values are in g0
-
 SimConfig paper_config() {
   SimConfig c;
   c.profile_name = "paper";

@@ -12,6 +12,7 @@
 #include <fmt/format.h>
 
 #include "estimators/types.hpp"
+#include "rig/common/random.hpp"
 #include "rig/devices/turntable/zaber_codec.hpp"
 #include "rig/devices/turntable/zaber_errors.hpp"
 
@@ -32,10 +33,6 @@ constexpr double kSupplyMaxV = 52.0;
 rig::RigClock::time_point time_of(double t_s) {
   return rig::RigClock::time_point(
       std::chrono::nanoseconds(static_cast<std::int64_t>(std::ceil(t_s * 1e9))));
-}
-
-double uniform01(std::mt19937_64& rng) {
-  return static_cast<double>(rng() >> 11) * 0x1.0p-53;
 }
 
 std::vector<std::string_view> words_of(std::string_view text) {

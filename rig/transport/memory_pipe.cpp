@@ -1,4 +1,5 @@
 #include "rig/transport/memory_pipe.hpp"
+#include "rig/common/random.hpp"
 
 #include <algorithm>
 #include <deque>
@@ -7,13 +8,8 @@
 
 namespace imurig::rig {
 
-namespace {
-
-// Uniform [0, 1) from the top 53 bits: the same on every standard library (unlike
-// std::uniform_real_distribution, whose algorithm is unspecified).
-double uniform01(std::mt19937_64& rng) {
-  return static_cast<double>(rng() >> 11) * 0x1.0p-53;
-}
+// Not in an anonymous namespace: MemoryPipe::State (declared in the header) holds these.
+namespace memory_pipe_detail {
 
 struct Chunk {
   RigClock::time_point arrival;
@@ -34,7 +30,10 @@ struct Direction {
   std::unique_ptr<Timer> arrival_timer;
 };
 
-}  // namespace
+}  // namespace memory_pipe_detail
+
+using memory_pipe_detail::Chunk;
+using memory_pipe_detail::Direction;
 
 struct MemoryPipe::State {
   EventLoop* loop;

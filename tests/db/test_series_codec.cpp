@@ -12,22 +12,22 @@
 namespace imurig::db {
 namespace {
 
-std::uint64_t bits(double v) {
+std::uint64_t bit_pattern(double v) {
   return std::bit_cast<std::uint64_t>(v);
 }
 
 void expect_same(const est::TruthSample& a, const est::TruthSample& b, std::size_t i) {
   ASSERT_EQ(a.t_ns, b.t_ns) << i;
-  EXPECT_EQ(bits(a.q_wb.w()), bits(b.q_wb.w())) << i;
-  EXPECT_EQ(bits(a.q_wb.x()), bits(b.q_wb.x())) << i;
-  EXPECT_EQ(bits(a.q_wb.y()), bits(b.q_wb.y())) << i;
-  EXPECT_EQ(bits(a.q_wb.z()), bits(b.q_wb.z())) << i;
-  EXPECT_EQ(bits(a.table_rate_rad_s), bits(b.table_rate_rad_s)) << i;
+  EXPECT_EQ(bit_pattern(a.q_wb.w()), bit_pattern(b.q_wb.w())) << i;
+  EXPECT_EQ(bit_pattern(a.q_wb.x()), bit_pattern(b.q_wb.x())) << i;
+  EXPECT_EQ(bit_pattern(a.q_wb.y()), bit_pattern(b.q_wb.y())) << i;
+  EXPECT_EQ(bit_pattern(a.q_wb.z()), bit_pattern(b.q_wb.z())) << i;
+  EXPECT_EQ(bit_pattern(a.table_rate_rad_s), bit_pattern(b.table_rate_rad_s)) << i;
   EXPECT_EQ(a.in_motion, b.in_motion) << i;
   ASSERT_EQ(a.gyro_bias_rad_s.has_value(), b.gyro_bias_rad_s.has_value()) << i;
   if (a.gyro_bias_rad_s) {
     for (int k = 0; k < 3; ++k) {
-      EXPECT_EQ(bits((*a.gyro_bias_rad_s)(k)), bits((*b.gyro_bias_rad_s)(k))) << i;
+      EXPECT_EQ(bit_pattern((*a.gyro_bias_rad_s)(k)), bit_pattern((*b.gyro_bias_rad_s)(k))) << i;
     }
   }
 }

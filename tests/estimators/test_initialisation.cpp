@@ -12,7 +12,7 @@
 namespace imurig::est {
 namespace {
 
-const Vec3 kB0(5.0, 8.0, 18.5);  // µT, the paper's simulated field (NED)
+const Vec3 kSimulatedB0(5.0, 8.0, 18.5);  // µT, the paper's simulated field (NED)
 
 struct Noise {
   double gyr = 0.0;  // per-sample σ, rad/s
@@ -44,7 +44,8 @@ ImuRecording rest_then_turn(const Quat& q_true, const Vec3& bias, const Noise& n
   if (with_mag) {
     for (int k = 0; k < 6'000; ++k) {
       const double t = 0.025 * k + 0.001;
-      rec.mag.push_back({t0_ns + s_to_ns(t), attitude(t).conjugate() * kB0 + noisy(noise.mag)});
+      rec.mag.push_back(
+          {t0_ns + s_to_ns(t), attitude(t).conjugate() * kSimulatedB0 + noisy(noise.mag)});
     }
   }
   return rec;
@@ -55,7 +56,7 @@ const Quat kChipUp = from_euler_zyx(30.0 * kDegToRad, 2.0 * kDegToRad, kPi - 0.0
 TEST(Initialisation, PaperModeIsIdentityAndTheMeanGyroOfTheFirstMinute) {
   const Vec3 bias = Vec3(0.3, -0.2, 0.6) * kDegToRad;
   const ImuRecording rec = rest_then_turn(kChipUp, bias, {0.05 * kDegToRad, 0.02, 0.3});
-  const InitialState s = initial_state(rec, InitMode::kPaper, kB0);
+  const InitialState s = initial_state(rec, InitMode::kPaper, kSimulatedB0);
   EXPECT_EQ(s.q_wb.coeffs(), Quat::Identity().coeffs());
   EXPECT_EQ(s.heading, InitHeading::kIdentity);
   EXPECT_EQ(s.gyr_samples, 6000u);  // [t0, t0 + 60 s) at 100 Hz
@@ -68,13 +69,13 @@ TEST(Initialisation, PaperModeIsIdentityAndTheMeanGyroOfTheFirstMinute) {
   EXPECT_LT((s.gyro_bias_rad_s - sum / 6000.0).norm(), 1e-15);
 
   // A window reaching into the motion is not at rest: the mean moves (the caller's choice).
-  const InitialState long_window = initial_state(rec, InitMode::kPaper, kB0, 120.0);
+  const InitialState long_window = initial_state(rec, InitMode::kPaper, kSimulatedB0, 120.0);
   EXPECT_GT((long_window.gyro_bias_rad_s - bias).norm() * kRadToDeg, 1.0);
 }
 
 TEST(Initialisation, AlignedModeRecoversTheRestAttitude) {
   const ImuRecording exact = rest_then_turn(kChipUp, Vec3::Zero(), {});
-  const InitialState s = initial_state(exact, InitMode::kAligned, kB0);
+  const InitialState s = initial_state(exact, InitMode::kAligned, kSimulatedB0);
   EXPECT_EQ(s.heading, InitHeading::kMagnetometer);
   EXPECT_EQ(s.acc_samples, 6000u);
   EXPECT_EQ(s.mag_samples, 2400u);
@@ -84,7 +85,7 @@ TEST(Initialisation, AlignedModeRecoversTheRestAttitude) {
   EXPECT_LT(s.q_method_loss, 1e-14 * (w.acc + w.mag));
 
   const ImuRecording noisy = rest_then_turn(kChipUp, Vec3::Zero(), {0.001, 0.02, 0.3});
-  const InitialState n = initial_state(noisy, InitMode::kAligned, kB0);
+  const InitialState n = initial_state(noisy, InitMode::kAligned, kSimulatedB0);
   EXPECT_LT(attitude_angle(n.q_wb, kChipUp) * kRadToDeg, 0.05);
 }
 
@@ -121,7 +122,7 @@ TEST(Initialisation, QMethodWeightsAreInverseVariancesOfTheNormalisedVectors) {
   // Across the gravity direction the normalised accelerometer varies by σ/g; the magnetometer by
   // σ/|B|. 6000 and 2400 samples estimate σ to about 1.5 %.
   const double acc_sigma = 0.02 / kGravity;
-  const double mag_sigma = 0.3 / kB0.norm();
+  const double mag_sigma = 0.3 / kSimulatedB0.norm();
   EXPECT_NEAR(w.acc_sigma / acc_sigma, 1.0, 0.05);
   EXPECT_NEAR(w.mag_sigma / mag_sigma, 1.0, 0.05);
   EXPECT_DOUBLE_EQ(w.acc, 1.0 / (w.acc_sigma * w.acc_sigma));
@@ -130,7 +131,7 @@ TEST(Initialisation, QMethodWeightsAreInverseVariancesOfTheNormalisedVectors) {
   // Constant (noise-free) data: the weights are floored at the register rounding noise.
   const QMethodWeights floor = q_method_weights(rest_then_turn(kChipUp, Vec3::Zero(), {}));
   EXPECT_NEAR(floor.acc_sigma, 0.01 / std::sqrt(12.0) / kGravity, 1e-12);
-  EXPECT_NEAR(floor.mag_sigma, (1.0 / 16.0) / std::sqrt(12.0) / kB0.norm(), 1e-12);
+  EXPECT_NEAR(floor.mag_sigma, (1.0 / 16.0) / std::sqrt(12.0) / kSimulatedB0.norm(), 1e-12);
   EXPECT_TRUE(std::isfinite(floor.acc));
 
   // No magnetometer: weight 0.
@@ -149,28 +150,28 @@ void expect_error(F f, const std::string& fragment) {
 
 TEST(Initialisation, ErrorsNameTheProblem) {
   const ImuRecording rec = rest_then_turn(kChipUp, Vec3::Zero(), {});
-  expect_error<std::invalid_argument>([&] { initial_state(rec, InitMode::kPaper, kB0, 0.0); },
-                                      "window_s");
   expect_error<std::invalid_argument>(
-      [&] { initial_state(rec, InitMode::kPaper, kB0, std::nan("")); }, "window_s");
+      [&] { initial_state(rec, InitMode::kPaper, kSimulatedB0, 0.0); }, "window_s");
+  expect_error<std::invalid_argument>(
+      [&] { initial_state(rec, InitMode::kPaper, kSimulatedB0, std::nan("")); }, "window_s");
 
   ImuRecording no_gyro = rec;
   no_gyro.gyr.clear();
-  expect_error<std::runtime_error>([&] { initial_state(no_gyro, InitMode::kPaper, kB0); },
+  expect_error<std::runtime_error>([&] { initial_state(no_gyro, InitMode::kPaper, kSimulatedB0); },
                                    "0 gyro samples in the first 60 s");
 
   ImuRecording no_acc = rec;
   no_acc.acc.clear();
-  EXPECT_NO_THROW(initial_state(no_acc, InitMode::kPaper, kB0));
-  expect_error<std::runtime_error>([&] { initial_state(no_acc, InitMode::kAligned, kB0); },
+  EXPECT_NO_THROW(initial_state(no_acc, InitMode::kPaper, kSimulatedB0));
+  expect_error<std::runtime_error>([&] { initial_state(no_acc, InitMode::kAligned, kSimulatedB0); },
                                    "accelerometer samples");
   expect_error<std::runtime_error>([&] { initial_state(rec, InitMode::kAligned, Vec3::Zero()); },
                                    "b0_world_uT");
 
   ImuRecording parallel = rec;
   for (TriadSample& s : parallel.mag) s.v = rec.acc.front().v;
-  expect_error<std::runtime_error>([&] { initial_state(parallel, InitMode::kAligned, kB0); },
-                                   "parallel");
+  expect_error<std::runtime_error>(
+      [&] { initial_state(parallel, InitMode::kAligned, kSimulatedB0); }, "parallel");
   expect_error<std::runtime_error>([&] { reference_field_from_rest(parallel); },
                                    "horizontal field");
 

@@ -11,7 +11,7 @@
 #include "rig/sim/simulated_run.hpp"
 #include "rig/sim/table_profile.hpp"
 
-namespace imurig::test {
+namespace imurig::est::test {
 
 /// The hard iron of the `realistic` profile (a board's offset of the paper's Fig. 4 scale).
 inline const Vec3 kHardIron(12.0, -7.0, 20.0);
@@ -59,4 +59,4 @@ inline std::vector<Vec3> rotation_samples(sim::SimConfig config, double rate_dps
   return mag_between(run.recording, run.motion_start_ns, run.motion_end_ns);
 }
 
-}  // namespace imurig::test
+}  // namespace imurig::est::test

@@ -22,6 +22,7 @@ inline std::vector<std::uint8_t> random_bytes(std::mt19937_64& rng, std::size_t 
 struct ReceivedFrame {
   FrameHeader header;
   std::vector<std::uint8_t> payload;
+  FrameView view() const { return FrameView{header, payload}; }
 };
 
 /// Feeds bytes into a decoder and keeps every frame and error status.

@@ -44,7 +44,7 @@ Bytes frame(const M& m, std::uint16_t id = 1) {
   return out;
 }
 
-Bytes cat(std::initializer_list<Bytes> parts) {
+Bytes joined(std::initializer_list<Bytes> parts) {
   Bytes v;
   for (const auto& p : parts) v.insert(v.end(), p.begin(), p.end());
   return v;
@@ -61,39 +61,40 @@ TEST(FuzzSeeds, FrameDecoderCorpus) {
   s.add("identify_response", frame(id));
   s.add("configure_request", frame(ConfigureRequest{}));
   s.add("read_config_response", frame(ReadConfigResponse{}));
-  s.add("time_sync", cat({frame(TimeSyncRequest{123456789, true}, 2),
-                          frame(TimeSyncResponse{123456789, 1000, 1010, true}, 2)}));
+  s.add("time_sync", joined({frame(TimeSyncRequest{123456789, true}, 2),
+                             frame(TimeSyncResponse{123456789, 1000, 1010, true}, 2)}));
   s.add("start_stop",
-        cat({frame(StartRecordingRequest{name, 600000}, 3),
-             frame(StartRecordingResponse{name, 7, 5000000, 600000}, 3),
-             frame(StopRecordingRequest{}, 4),
-             frame(StopRecordingResponse{true, {name, 4096, 100, 40, 0x1234, 0}}, 4)}));
+        joined({frame(StartRecordingRequest{name, 600000}, 3),
+                frame(StartRecordingResponse{name, 7, 5000000, 600000}, 3),
+                frame(StopRecordingRequest{}, 4),
+                frame(StopRecordingResponse{true, {name, 4096, 100, 40, 0x1234, 0}}, 4)}));
   StatusResponse st;
   st.state = ModuleState::kRecording;
   st.flags = kStatusSensorOk | kStatusStorageOk;
   st.recording = name;
   st.imu_samples = 1000;
-  s.add("status", cat({frame(StatusRequest{}, 5), frame(st, 5)}));
+  s.add("status", joined({frame(StatusRequest{}, 5), frame(st, 5)}));
   ListRecordingsResponse list;
   list.total = 2;
   list.count = 2;
   list.entries[0] = {name, 8192, 300, 120, 0xABCDEF01, 0};
   list.entries[1] = {*RecordingName::make("b"), 512, 0, 0, 0, kRecordingInterrupted};
-  s.add("list", cat({frame(ListRecordingsRequest{0}, 6), frame(list, 6)}));
+  s.add("list", joined({frame(ListRecordingsRequest{0}, 6), frame(list, 6)}));
   Bytes data(600);
   for (std::size_t i = 0; i < data.size(); ++i) data[i] = static_cast<std::uint8_t>(i % 7);
-  s.add("read_block", cat({frame(ReadBlockRequest{name, 0, 1200, 600}, 7),
-                           frame(ReadBlockResponse{0, 1100, data}, 7),
-                           frame(ReadBlockResponse{600, 1100, std::span(data).first(500)}, 7)}));
+  s.add("read_block", joined({frame(ReadBlockRequest{name, 0, 1200, 600}, 7),
+                              frame(ReadBlockResponse{0, 1100, data}, 7),
+                              frame(ReadBlockResponse{600, 1100, std::span(data).first(500)}, 7)}));
   Bytes big(kMaxBlockDataSize, 0x5A);
   s.add("read_block_max", frame(ReadBlockResponse{0, kMaxBlockDataSize, big}, 8));
   s.add("delete",
-        cat({frame(DeleteRecordingRequest{name}, 9), frame(DeleteRecordingResponse{name}, 9)}));
+        joined({frame(DeleteRecordingRequest{name}, 9), frame(DeleteRecordingResponse{name}, 9)}));
   Bytes recs(rec::kRecordHeaderSize + rec::kImuPayloadSize);
   rec::encode_record(test::sample_imu(0, 1), recs);
-  s.add("stream", cat({frame(StreamStartRequest{10, 5000}, 10),
-                       frame(StreamStartResponse{10, 5000}, 10), frame(StreamSamples{0, recs}, 10),
-                       frame(StreamStopRequest{}, 11), frame(StreamStopResponse{1}, 11)}));
+  s.add("stream",
+        joined({frame(StreamStartRequest{10, 5000}, 10), frame(StreamStartResponse{10, 5000}, 10),
+                frame(StreamSamples{0, recs}, 10), frame(StreamStopRequest{}, 11),
+                frame(StreamStopResponse{1}, 11)}));
   s.add("error", frame(ErrorResponse{ErrorCode::kRecordingInProgress, 0x09, 1, 0}, 12));
   // Unknown type and a newer version (valid CRC) that a module must answer with an error.
   Bytes unknown(64);
@@ -109,20 +110,20 @@ TEST(FuzzSeeds, FrameDecoderCorpus) {
   // Noise around frames, a corrupted frame, a cut frame, back-to-back delimiters.
   std::mt19937_64 rng(41);
   const Bytes noise = test::random_bytes(rng, 40);
-  s.add("garbage_between", cat({noise,
-                                {0x00},
-                                frame(StatusRequest{}, 15),
-                                noise,
-                                {0x00},
-                                frame(IdentifyRequest{}, 16)}));
+  s.add("garbage_between", joined({noise,
+                                   {0x00},
+                                   frame(StatusRequest{}, 15),
+                                   noise,
+                                   {0x00},
+                                   frame(IdentifyRequest{}, 16)}));
   Bytes corrupt = frame(st, 17);
   corrupt[10] ^= 0x21;
-  s.add("corrupt_then_good", cat({corrupt, frame(StatusRequest{}, 18)}));
+  s.add("corrupt_then_good", joined({corrupt, frame(StatusRequest{}, 18)}));
   const Bytes whole = frame(list, 19);
   s.add("cut_frame",
-        cat({Bytes(whole.begin(), whole.begin() + 20), {0x00}, frame(StatusRequest{}, 20)}));
+        joined({Bytes(whole.begin(), whole.begin() + 20), {0x00}, frame(StatusRequest{}, 20)}));
   s.add("delimiters", Bytes(16, 0x00));
-  s.add("byte_by_byte_hint", cat({{0x00}, frame(TimeSyncRequest{-1, false}, 21)}));  // step = 1
+  s.add("byte_by_byte_hint", joined({{0x00}, frame(TimeSyncRequest{-1, false}, 21)}));  // step = 1
   ASSERT_GE(s.files.size(), 20u);
   s.write("frame_decoder");
 }
@@ -171,7 +172,7 @@ TEST(FuzzSeeds, RecordingDecoderCorpus) {
   rec::seal_block(
       rec::BlockSpan(block.data(), rec::kBlockSize),
       {1, 0x5EEDBEEF, static_cast<std::uint16_t>(records.size()), rec::kBlockFlagFinal});
-  s.add("future_records", cat({Bytes(small.begin(), small.begin() + rec::kBlockSize), block}));
+  s.add("future_records", joined({Bytes(small.begin(), small.begin() + rec::kBlockSize), block}));
   s.add("not_a_recording", Bytes(700, 0x41));
   for (const auto& [name, bytes] : s.files) EXPECT_FALSE(bytes.empty()) << name;
   ASSERT_GE(s.files.size(), 10u);

@@ -1,27 +1,22 @@
-# libFuzzer targets (IMURIG_BUILD_FUZZ=ON, the `fuzz` preset: clang++, ASan + UBSan global).
+# libFuzzer targets, built in the sanitizer tree (the `asan` preset: clang, ASan + UBSan global)
+# beside the tests, so CI compiles the tree under sanitizers once.
 #
 # Every tests/fuzz/fuzz_<name>.cpp becomes the target fuzz_<name>, replayed by
 # scripts/fuzz_replay.sh over the committed corpus tests/fuzz/corpus/<name>/.
 #
-# libFuzzer steers by coverage, so the code under test must be instrumented too: the project's
-# libraries get -fsanitize=fuzzer-no-link (coverage hooks, no libFuzzer main) and only the fuzz
-# targets link with -fsanitize=fuzzer (which brings libFuzzer's main).
+# libFuzzer steers by coverage, so the code under test must be instrumented too. Each target
+# compiles the sources it exercises itself, with -fsanitize=fuzzer (coverage hooks and libFuzzer's
+# main); the project's libraries, which the tests link, stay free of coverage hooks.
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
-  message(FATAL_ERROR "IMURIG_BUILD_FUZZ needs clang (libFuzzer); use the `fuzz` preset")
+  message(FATAL_ERROR "IMURIG_BUILD_FUZZ needs clang (libFuzzer); use the `asan` preset")
 endif()
 
-foreach(lib imurig_estimators imurig_rig imurig_firmware_protocol imurig_sequences imurig_db)
-  get_target_property(lib_type ${lib} TYPE)
-  if(NOT lib_type STREQUAL "INTERFACE_LIBRARY")  # an empty library has nothing to instrument
-    target_compile_options(${lib} PRIVATE -fsanitize=fuzzer-no-link)
-  endif()
-endforeach()
-
-# What each target exercises, so that the fuzz build compiles only that (a target without an entry
-# links all of imurig_rig). Keeps CI's third full build of the tree out of the fuzz replay.
-set(FUZZ_frame_decoder_LIBS imurig_firmware_protocol)
+# What each target exercises: the sources compiled into it and the libraries it links.
+file(GLOB FUZZ_frame_decoder_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/firmware-protocol/*.cpp)
+set(FUZZ_frame_decoder_LIBS "")  # freestanding code: nothing to link
 set(FUZZ_recording_decoder_SOURCES ${PROJECT_SOURCE_DIR}/rig/module/recording_decoder.cpp)
-set(FUZZ_recording_decoder_LIBS imurig_firmware_protocol Eigen3::Eigen fmt::fmt)
+set(FUZZ_recording_decoder_SOURCES ${FUZZ_recording_decoder_SOURCES} ${FUZZ_frame_decoder_SOURCES})
+set(FUZZ_recording_decoder_LIBS Eigen3::Eigen fmt::fmt)
 set(FUZZ_recording_csv_SOURCES ${PROJECT_SOURCE_DIR}/rig/io/recording_csv.cpp
   ${PROJECT_SOURCE_DIR}/rig/io/float_format.cpp ${PROJECT_SOURCE_DIR}/rig/io/text_file.cpp)
 # Of the estimators these two need only the quaternion helpers (q_enu_ned, from_euler_zyx): the
@@ -51,10 +46,9 @@ foreach(source ${IMURIG_FUZZ_SOURCES})
     ${FUZZ_${name}_DEFINES})
   target_compile_options(${target} PRIVATE -fsanitize=fuzzer)
   target_link_options(${target} PRIVATE -fsanitize=fuzzer)
-  if(DEFINED FUZZ_${name}_LIBS)
-    target_link_libraries(${target} PRIVATE ${FUZZ_${name}_LIBS} imurig_warnings)
-  else()
-    target_link_libraries(${target} PRIVATE imurig_rig imurig_warnings)
+  if(NOT DEFINED FUZZ_${name}_LIBS)
+    message(FATAL_ERROR "tests/fuzz: ${target} needs FUZZ_${name}_SOURCES and FUZZ_${name}_LIBS")
   endif()
+  target_link_libraries(${target} PRIVATE ${FUZZ_${name}_LIBS} imurig_warnings)
   add_dependencies(fuzz_all ${target})
 endforeach()

@@ -5,6 +5,9 @@
 
 namespace imurig::sim::test {
 
+/// The table acceleration the simulator tests use, 180 °/s² (docs/conventions.md).
+inline constexpr double kTableAccel = 180.0 * kDegToRad;
+
 /// `c` with every stochastic error source switched off (white noise, bias walk, bias
 /// instability, magnetometer noise): what is left is the truth rounded to the registers.
 inline SimConfig noise_free(SimConfig c) {

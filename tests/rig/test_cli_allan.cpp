@@ -16,29 +16,17 @@
 #include "estimators/noise_model.hpp"
 #include "estimators/sensor_noise.hpp"
 #include "rig/io/noise_model_io.hpp"
+#include "tests/support/rig_cli.hpp"
 
 namespace imurig {
 namespace {
 
+using ::imurig::test::RigResult;
+using ::imurig::test::run_rig;
+using ::imurig::test::slurp;
+
 namespace fs = std::filesystem;
 using est::NoiseTerm;
-
-struct Result {
-  int exit_code;
-  std::string output;  // stdout and stderr
-};
-
-Result run_rig(const std::string& args) {
-  const fs::path log = fs::temp_directory_path() / ("rig_allan_test_" + std::to_string(::getpid()));
-  const std::string command =
-      std::string(IMURIG_RIG_EXE) + " " + args + " > " + log.string() + " 2>&1";
-  const int status = std::system(command.c_str());
-  std::ifstream in(log);
-  std::stringstream text;
-  text << in.rdbuf();
-  fs::remove(log);
-  return {WEXITSTATUS(status), text.str()};
-}
 
 std::string read_text(const fs::path& path) {
   std::ifstream in(path);
@@ -67,13 +55,13 @@ double measured_gyro_n(int axis) {
 
 TEST_F(CliAllan, SimulateStaticThenAllanWritesEveryFile) {
   const fs::path csv = dir_ / "static.csv";
-  const Result sim = run_rig("simulate static --hours 0.5 --seed 3 --out " + csv.string());
+  const RigResult sim = run_rig("simulate static --hours 0.5 --seed 3 --out " + csv.string());
   ASSERT_EQ(sim.exit_code, 0) << sim.output;
   EXPECT_NE(sim.output.find("180000 gyro"), std::string::npos) << sim.output;
   ASSERT_GT(fs::file_size(csv), 1'000'000u);
 
   const fs::path out = dir_ / "allan";
-  const Result allan = run_rig("allan --input " + csv.string() + " --out " + out.string());
+  const RigResult allan = run_rig("allan --input " + csv.string() + " --out " + out.string());
   ASSERT_EQ(allan.exit_code, 0) << allan.output;
   // The table in the paper's layout, in conventional units.
   EXPECT_NE(allan.output.find("deg/sqrt(h)"), std::string::npos) << allan.output;
@@ -104,12 +92,12 @@ TEST_F(CliAllan, SimulateStaticThenAllanWritesEveryFile) {
 
   // Closed loop: the identified model drives the simulator, whose record gives it back.
   const fs::path csv2 = dir_ / "static2.csv";
-  const Result sim2 = run_rig("simulate static --hours 0.5 --seed 4 --no-mag --noise " +
-                              (out / "noise.json").string() + " --out " + csv2.string());
+  const RigResult sim2 = run_rig("simulate static --hours 0.5 --seed 4 --no-mag --noise " +
+                                 (out / "noise.json").string() + " --out " + csv2.string());
   ASSERT_EQ(sim2.exit_code, 0) << sim2.output;
   const fs::path out2 = dir_ / "allan2";
-  const Result allan2 = run_rig("allan --input " + csv2.string() + " --out " + out2.string() +
-                                " --no-plots --format json");
+  const RigResult allan2 = run_rig("allan --input " + csv2.string() + " --out " + out2.string() +
+                                   " --no-plots --format json");
   ASSERT_EQ(allan2.exit_code, 0) << allan2.output;
   EXPECT_EQ(allan2.output.front(), '[');
   const est::NoiseModel again = io::read_noise_model(out2 / "noise.json");
@@ -126,7 +114,7 @@ TEST_F(CliAllan, SimulateStaticThenAllanWritesEveryFile) {
   EXPECT_FALSE(fs::exists(out2 / "allan_gyro.png"));
 
   // The estimator takes the model too.
-  const Result est =
+  const RigResult est =
       run_rig("estimate --input " + csv.string() + " --estimator eskf --init paper --noise " +
               (out / "imu.yaml").string() + " --output " + (dir_ / "est.csv").string());
   ASSERT_EQ(est.exit_code, 0) << est.output;
@@ -136,12 +124,12 @@ TEST_F(CliAllan, SimulateStaticThenAllanWritesEveryFile) {
 TEST_F(CliAllan, GyroOnlyAndOptions) {
   const fs::path csv = dir_ / "short.csv";
   ASSERT_EQ(run_rig("simulate static --hours 0.05 --no-mag --out " + csv.string()).exit_code, 0);
-  const Result r = run_rig("allan --input " + csv.string() +
-                           " --axes gyro --octave --window N=0.05:5 --format csv");
+  const RigResult r = run_rig("allan --input " + csv.string() +
+                              " --axes gyro --octave --window N=0.05:5 --format csv");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_EQ(r.output.substr(0, 18), "sensor,axis,term,s");
   EXPECT_EQ(r.output.find("acc,"), std::string::npos);
-  const Result bad_window = run_rig("allan --input " + csv.string() + " --window X=1:2");
+  const RigResult bad_window = run_rig("allan --input " + csv.string() + " --window X=1:2");
   EXPECT_NE(bad_window.exit_code, 0);
   EXPECT_NE(bad_window.output.find("unknown term 'X'"), std::string::npos) << bad_window.output;
 }
@@ -152,7 +140,7 @@ TEST_F(CliAllan, BadRecordsGiveClearErrors) {
     std::ofstream(p) << text;
     return p.string();
   };
-  const Result empty = run_rig("allan --input " + write("empty.csv", ""));
+  const RigResult empty = run_rig("allan --input " + write("empty.csv", ""));
   EXPECT_NE(empty.exit_code, 0);
   EXPECT_NE(empty.output.find("empty file"), std::string::npos) << empty.output;
 
@@ -166,16 +154,17 @@ TEST_F(CliAllan, BadRecordsGiveClearErrors) {
                 v + "," + v + ",9.8,,,\n";
     if (i < 50) short_rows += std::to_string(i * 0.01) + "," + v + "," + v + "," + v + ",,,,,,\n";
   }
-  const Result flat = run_rig("allan --input " + write("constant.csv", constant));
+  const RigResult flat = run_rig("allan --input " + write("constant.csv", constant));
   EXPECT_NE(flat.exit_code, 0);
   EXPECT_NE(flat.output.find("column gx is constant"), std::string::npos) << flat.output;
-  const Result nan = run_rig("allan --input " + write("nan.csv", nan_rows));
+  const RigResult nan = run_rig("allan --input " + write("nan.csv", nan_rows));
   EXPECT_NE(nan.exit_code, 0);
   EXPECT_NE(nan.output.find("not finite"), std::string::npos) << nan.output;
-  const Result too_short = run_rig("allan --axes gyro --input " + write("short.csv", short_rows));
+  const RigResult too_short =
+      run_rig("allan --axes gyro --input " + write("short.csv", short_rows));
   EXPECT_NE(too_short.exit_code, 0);
   EXPECT_NE(too_short.output.find("too short"), std::string::npos) << too_short.output;
-  const Result no_acc = run_rig("allan --input " + write("short2.csv", short_rows));
+  const RigResult no_acc = run_rig("allan --input " + write("short2.csv", short_rows));
   EXPECT_NE(no_acc.exit_code, 0);
   EXPECT_NE(no_acc.output.find("accelerometer"), std::string::npos) << no_acc.output;
 }

@@ -15,29 +15,16 @@
 #include "db/store.hpp"
 #include "estimators/registry.hpp"
 #include "tests/rig/analysis/stored_run_fixture.hpp"
+#include "tests/support/rig_cli.hpp"
 
 namespace imurig {
 namespace {
 
+using ::imurig::test::RigResult;
+using ::imurig::test::run_rig;
+using ::imurig::test::slurp;
+
 namespace fs = std::filesystem;
-
-struct Result {
-  int exit_code;
-  std::string output;  // stdout and stderr
-};
-
-Result run_rig(const std::string& args) {
-  const fs::path log =
-      fs::temp_directory_path() / ("rig_cli_analyze_" + std::to_string(::getpid()) + ".log");
-  const std::string command =
-      std::string(IMURIG_RIG_EXE) + " " + args + " > " + log.string() + " 2>&1";
-  const int status = std::system(command.c_str());
-  std::ifstream in(log);
-  std::stringstream text;
-  text << in.rdbuf();
-  fs::remove(log);
-  return {WEXITSTATUS(status), text.str()};
-}
 
 class CliAnalyze : public ::testing::Test {
  protected:
@@ -66,7 +53,7 @@ class CliAnalyze : public ::testing::Test {
 };
 
 TEST_F(CliAnalyze, TwiceReproducesTheMetricsAndAChangedParamAddsAnAnalysis) {
-  const Result first =
+  const RigResult first =
       run_rig("analyze " + std::to_string(run_number_) + db_arg() + " --format csv --threads 2");
   ASSERT_EQ(first.exit_code, 0) << first.output;
   EXPECT_NE(first.output.find("run,analysis,estimator,init,q_rmse_w"), std::string::npos)
@@ -74,7 +61,7 @@ TEST_F(CliAnalyze, TwiceReproducesTheMetricsAndAChangedParamAddsAnAnalysis) {
   EXPECT_NE(first.output.find("eskf-lever,aligned"), std::string::npos);
   EXPECT_NE(first.output.find("b0 from truth"), std::string::npos) << first.output;
 
-  const Result second = run_rig("analyze " + uuid_.substr(0, 8) + db_arg() + " --threads 1");
+  const RigResult second = run_rig("analyze " + uuid_.substr(0, 8) + db_arg() + " --threads 1");
   ASSERT_EQ(second.exit_code, 0) << second.output;
   EXPECT_NE(second.output.find("total_rmse_deg"), std::string::npos) << second.output;
 
@@ -91,9 +78,9 @@ TEST_F(CliAnalyze, TwiceReproducesTheMetricsAndAChangedParamAddsAnAnalysis) {
     EXPECT_EQ(two[i].metrics, two[n + i].metrics) << two[i].estimator << "/" << two[i].init_mode;
   }
 
-  const Result third = run_rig("analyze last" + db_arg() +
-                               " --estimator eskf --init aligned --param eskf.acc_sigma=0.5"
-                               " --format json");
+  const RigResult third = run_rig("analyze last" + db_arg() +
+                                  " --estimator eskf --init aligned --param eskf.acc_sigma=0.5"
+                                  " --format json");
   ASSERT_EQ(third.exit_code, 0) << third.output;
   EXPECT_NE(third.output.find("\"estimator\": \"eskf\""), std::string::npos) << third.output;
   db::Store store(db_);
@@ -113,7 +100,7 @@ TEST_F(CliAnalyze, TwiceReproducesTheMetricsAndAChangedParamAddsAnAnalysis) {
 }
 
 TEST_F(CliAnalyze, ErrorsAreClear) {
-  Result r = run_rig("analyze 99" + db_arg());
+  RigResult r = run_rig("analyze 99" + db_arg());
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.output.find("run 99: no run with that number"), std::string::npos) << r.output;
 

@@ -19,40 +19,16 @@
 #include "rig/io/recording_csv.hpp"
 #include "rig/sim/sim_profiles.hpp"
 #include "rig/sim/simulated_run.hpp"
+#include "tests/support/rig_cli.hpp"
 
 namespace imurig {
 namespace {
 
+using ::imurig::test::RigResult;
+using ::imurig::test::run_rig;
+using ::imurig::test::slurp;
+
 namespace fs = std::filesystem;
-
-struct Result {
-  int exit_code;
-  std::string out;  // stdout
-  std::string err;  // stderr
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-fs::path temp_dir() {
-  const fs::path dir =
-      fs::temp_directory_path() / ("rig_cli_calibrate_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  return dir;
-}
-
-Result run_rig(const std::string& args) {
-  const fs::path out = temp_dir() / "stdout.txt";
-  const fs::path err = temp_dir() / "stderr.txt";
-  const std::string command =
-      std::string(IMURIG_RIG_EXE) + " " + args + " > " + out.string() + " 2> " + err.string();
-  const int status = std::system(command.c_str());
-  return {WEXITSTATUS(status), slurp(out), slurp(err)};
-}
 
 const Vec3 kHardIron(12.0, -7.0, 20.0);
 
@@ -69,16 +45,16 @@ fs::path write_rotation(const std::string& name, double rate_dps, double revolut
   const sim::ScriptedProfile profile(
       {sim::ProfilePhase::rest(5.0), turn, sim::ProfilePhase::rest(5.0)}, c.table_accel_rad_s2);
   const sim::SimulatedRun run = sim::simulate_run(c, profile, seed);
-  const fs::path path = temp_dir() / name;
+  const fs::path path = ::imurig::test::scratch_dir("rig_cli_calibrate") / name;
   io::write_recording_csv(path, run.recording);
   return path;
 }
 
 TEST(CliCalibrate, MagCircleWritesResultAndFigureFour) {
   const fs::path csv = write_rotation("rot.csv", 90.0, 20.0, false, 1);
-  const fs::path out = temp_dir() / "mag_out";
-  const Result r = run_rig("calibrate mag --input " + csv.string() + " --out " + out.string() +
-                           " --expected-horizontal-ut 9.43 --format json");
+  const fs::path out = ::imurig::test::scratch_dir("rig_cli_calibrate") / "mag_out";
+  const RigResult r = run_rig("calibrate mag --input " + csv.string() + " --out " + out.string() +
+                              " --expected-horizontal-ut 9.43 --format json");
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   const nlohmann::json j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["status"], "ok");
@@ -102,7 +78,7 @@ TEST(CliCalibrate, MagCircleWritesResultAndFigureFour) {
   EXPECT_TRUE(fs::exists(out / "mag_xy.gp"));
   EXPECT_TRUE(fs::exists(out / "mag_xy.dat"));
   // The table form names the result too.
-  const Result t = run_rig("calibrate mag --input " + csv.string());
+  const RigResult t = run_rig("calibrate mag --input " + csv.string());
   ASSERT_EQ(t.exit_code, 0) << t.err;
   EXPECT_NE(t.out.find("hard_iron_uT"), std::string::npos);
   EXPECT_NE(t.out.find("z not determined"), std::string::npos);
@@ -111,9 +87,10 @@ TEST(CliCalibrate, MagCircleWritesResultAndFigureFour) {
 TEST(CliCalibrate, MagFlippedPairGivesTheZOffsetAndCalibratedRecording) {
   const fs::path up = write_rotation("up.csv", 90.0, 10.0, false, 2);
   const fs::path down = write_rotation("down.csv", 90.0, 10.0, true, 3);
-  const fs::path calibrated = temp_dir() / "calibrated.csv";
-  const Result r = run_rig("calibrate mag --input " + up.string() + " --flipped " + down.string() +
-                           " --format json --write-calibrated " + calibrated.string());
+  const fs::path calibrated = ::imurig::test::scratch_dir("rig_cli_calibrate") / "calibrated.csv";
+  const RigResult r =
+      run_rig("calibrate mag --input " + up.string() + " --flipped " + down.string() +
+              " --format json --write-calibrated " + calibrated.string());
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   const nlohmann::json j = nlohmann::json::parse(r.out);
   EXPECT_TRUE(j["z_determined"].get<bool>());
@@ -127,7 +104,8 @@ TEST(CliCalibrate, MagFlippedPairGivesTheZOffsetAndCalibratedRecording) {
   mean /= static_cast<double>(rec.mag.size());
   EXPECT_NEAR(mean.z(), -18.5, 0.05);
   // The pair given the wrong way round (both chip up) is refused by the accelerometer check.
-  const Result same = run_rig("calibrate mag --input " + up.string() + " --flipped " + up.string());
+  const RigResult same =
+      run_rig("calibrate mag --input " + up.string() + " --flipped " + up.string());
   EXPECT_NE(same.exit_code, 0);
   EXPECT_NE(same.err.find("not_flipped"), std::string::npos) << same.err;
 }
@@ -135,8 +113,8 @@ TEST(CliCalibrate, MagFlippedPairGivesTheZOffsetAndCalibratedRecording) {
 TEST(CliCalibrate, MagRefusalsFailWithTheirReason) {
   // A 20° arc.
   const fs::path arc = write_rotation("arc.csv", 10.0, 20.0 / 360.0, false, 4);
-  const fs::path out = temp_dir() / "arc_out";
-  const Result r = run_rig("calibrate mag --input " + arc.string() + " --out " + out.string());
+  const fs::path out = ::imurig::test::scratch_dir("rig_cli_calibrate") / "arc_out";
+  const RigResult r = run_rig("calibrate mag --input " + arc.string() + " --out " + out.string());
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("short_arc"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("covered arc"), std::string::npos) << r.err;
@@ -146,25 +124,25 @@ TEST(CliCalibrate, MagRefusalsFailWithTheirReason) {
   EXPECT_FALSE(fs::exists(out / "mag_xy.png"));
   // The 3-D fit on one rotation: planar.
   const fs::path rot = write_rotation("rot3.csv", 90.0, 5.0, false, 5);
-  const Result p = run_rig("calibrate mag --fit ellipsoid --input " + rot.string());
+  const RigResult p = run_rig("calibrate mag --fit ellipsoid --input " + rot.string());
   EXPECT_EQ(p.exit_code, 2);
   EXPECT_NE(p.err.find("planar"), std::string::npos) << p.err;
   // A radius far from the expected field.
-  const Result m =
+  const RigResult m =
       run_rig("calibrate mag --input " + rot.string() + " --expected-horizontal-ut 30");
   EXPECT_EQ(m.exit_code, 2);
   EXPECT_NE(m.err.find("radius_mismatch"), std::string::npos) << m.err;
   // Static data: no rotation to fit.
   const fs::path still = write_rotation("still.csv", 90.0, 0.0001, false, 6);
-  const Result s = run_rig("calibrate mag --input " + still.string());
+  const RigResult s = run_rig("calibrate mag --input " + still.string());
   EXPECT_NE(s.exit_code, 0);
   EXPECT_NE(s.err.find("no rotation found"), std::string::npos) << s.err;
 }
 
 TEST(CliCalibrate, BadFilesGiveClearErrors) {
-  const fs::path dir = temp_dir();
+  const fs::path dir = ::imurig::test::scratch_dir("rig_cli_calibrate");
   const auto expect_error = [](const std::string& args, const std::string& text) {
-    const Result r = run_rig(args);
+    const RigResult r = run_rig(args);
     EXPECT_NE(r.exit_code, 0) << args;
     EXPECT_NE(r.err.find(text), std::string::npos) << args << "\n" << r.err;
   };
@@ -215,7 +193,7 @@ TEST(CliCalibrate, BiasFromTheFirstSixtySecondsAndFromRestPhases) {
        sim::ProfilePhase::rest(20.0)},
       c.table_accel_rad_s2);
   const sim::SimulatedRun run = sim::simulate_run(c, profile, 9);
-  const fs::path csv = temp_dir() / "bias.csv";
+  const fs::path csv = ::imurig::test::scratch_dir("rig_cli_calibrate") / "bias.csv";
   io::write_recording_csv(csv, run.recording);
   Vec3 truth = Vec3::Zero();
   int n = 0;
@@ -226,8 +204,8 @@ TEST(CliCalibrate, BiasFromTheFirstSixtySecondsAndFromRestPhases) {
     }
   }
   truth /= n;
-  const fs::path out = temp_dir() / "bias_out";
-  const Result r =
+  const fs::path out = ::imurig::test::scratch_dir("rig_cli_calibrate") / "bias_out";
+  const RigResult r =
       run_rig("calibrate bias --input " + csv.string() + " --format json --out " + out.string());
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   const nlohmann::json j = nlohmann::json::parse(r.out);
@@ -240,24 +218,24 @@ TEST(CliCalibrate, BiasFromTheFirstSixtySecondsAndFromRestPhases) {
   EXPECT_TRUE(j["acc_bias_determined"].get<bool>());
   EXPECT_TRUE(fs::exists(out / "bias_calibration.json"));
   // auto: both rest phases.
-  const Result a = run_rig("calibrate bias --window auto --format json --input " + csv.string());
+  const RigResult a = run_rig("calibrate bias --window auto --format json --input " + csv.string());
   ASSERT_EQ(a.exit_code, 0) << a.err;
   EXPECT_EQ(nlohmann::json::parse(a.out)["intervals"].size(), 2u);
   // A first window that runs into the rotation is refused.
-  const Result longer = run_rig("calibrate bias --window-s 80 --input " + csv.string());
+  const RigResult longer = run_rig("calibrate bias --window-s 80 --input " + csv.string());
   EXPECT_EQ(longer.exit_code, 2);
   EXPECT_NE(longer.err.find("not_at_rest"), std::string::npos) << longer.err;
   // Chip up assumed, but told the sensor reads −g on z: mounting mismatch.
-  const Result mount = run_rig("calibrate bias --acc-rest 0,0,-9.81 --input " + csv.string());
+  const RigResult mount = run_rig("calibrate bias --acc-rest 0,0,-9.81 --input " + csv.string());
   EXPECT_EQ(mount.exit_code, 2);
   EXPECT_NE(mount.err.find("mounting_mismatch"), std::string::npos) << mount.err;
 }
 
 TEST(CliCalibrate, BiasOnARecordFromRigSimulateStatic) {
-  const fs::path csv = temp_dir() / "static.csv";
-  const Result s = run_rig("simulate static --hours 0.02 --seed 3 --out " + csv.string());
+  const fs::path csv = ::imurig::test::scratch_dir("rig_cli_calibrate") / "static.csv";
+  const RigResult s = run_rig("simulate static --hours 0.02 --seed 3 --out " + csv.string());
   ASSERT_EQ(s.exit_code, 0) << s.err;
-  const Result r = run_rig("calibrate bias --window auto --format json --input " + csv.string());
+  const RigResult r = run_rig("calibrate bias --window auto --format json --input " + csv.string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(r.out);
   // The paper profile has no turn-on bias: the estimate is zero within its noise plus the bias

@@ -19,34 +19,16 @@
 #include "rig/sim/normal.hpp"
 #include "rig/sim/sim_profiles.hpp"
 #include "rig/sim/simulated_run.hpp"
+#include "tests/support/rig_cli.hpp"
 
 namespace imurig {
 namespace {
 
+using ::imurig::test::RigResult;
+using ::imurig::test::run_rig;
+using ::imurig::test::slurp;
+
 namespace fs = std::filesystem;
-
-struct Result {
-  int exit_code;
-  std::string output;  // stdout and stderr
-};
-
-Result run_rig(const std::string& args) {
-  const fs::path log = fs::temp_directory_path() / ("rig_cli_test_" + std::to_string(::getpid()));
-  const std::string command =
-      std::string(IMURIG_RIG_EXE) + " " + args + " > " + log.string() + " 2>&1";
-  const int status = std::system(command.c_str());
-  std::ifstream in(log);
-  std::stringstream text;
-  text << in.rdbuf();
-  fs::remove(log);
-  return {WEXITSTATUS(status), text.str()};
-}
-
-fs::path temp_dir() {
-  const fs::path dir = fs::temp_directory_path() / ("rig_cli_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  return dir;
-}
 
 // A 60 s rest + 90 °/s recording from the simulator, rewritten at `rate_hz` with timing jitter
 // and a gap, optionally without the magnetometer: the kind of file a user brings.
@@ -117,11 +99,12 @@ double worst_error_deg(const fs::path& estimates, const sim::SimulatedRun& run, 
 
 TEST(CliEstimate, JitteredRecordingWithoutMagnetometerAt200Hz) {
   const sim::SimulatedRun& run = base_run();
-  const fs::path dir = temp_dir();
+  const fs::path dir = ::imurig::test::scratch_dir("rig_cli_estimate");
   io::write_recording_csv(dir / "rec200.csv", resample(run, 200.0, false, 1));
   for (const char* estimator : {"pcf", "eskf-adaptive"}) {
-    const Result r = run_rig("estimate --input " + (dir / "rec200.csv").string() + " --estimator " +
-                             estimator + " --output " + (dir / "q.csv").string());
+    const RigResult r =
+        run_rig("estimate --input " + (dir / "rec200.csv").string() + " --estimator " + estimator +
+                " --output " + (dir / "q.csv").string());
     ASSERT_EQ(r.exit_code, 0) << r.output;
     EXPECT_NE(r.output.find("mag_samples"), std::string::npos) << r.output;
     EXPECT_LT(worst_error_deg(dir / "q.csv", run, true), 1.0) << estimator;
@@ -131,11 +114,11 @@ TEST(CliEstimate, JitteredRecordingWithoutMagnetometerAt200Hz) {
 
 TEST(CliEstimate, RecordingAt1000HzWithMagnetometerGivenB0) {
   const sim::SimulatedRun& run = base_run();
-  const fs::path dir = temp_dir();
+  const fs::path dir = ::imurig::test::scratch_dir("rig_cli_estimate");
   io::write_recording_csv(dir / "rec1k.csv", resample(run, 1000.0, true, 2));
-  const Result r = run_rig("estimate --input " + (dir / "rec1k.csv").string() +
-                           " --estimator eskf --b0 5,8,18.5 --output " + (dir / "q.csv").string() +
-                           " --format json");
+  const RigResult r = run_rig("estimate --input " + (dir / "rec1k.csv").string() +
+                              " --estimator eskf --b0 5,8,18.5 --output " +
+                              (dir / "q.csv").string() + " --format json");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("\"field\""), std::string::npos) << r.output;
   EXPECT_LT(worst_error_deg(dir / "q.csv", run, false), 1.0);
@@ -143,12 +126,12 @@ TEST(CliEstimate, RecordingAt1000HzWithMagnetometerGivenB0) {
 }
 
 TEST(CliEstimate, BadRowIsNamedByLine) {
-  const fs::path dir = temp_dir();
+  const fs::path dir = ::imurig::test::scratch_dir("rig_cli_estimate");
   std::ofstream(dir / "bad.csv") << "t_s,gx,gy,gz,ax,ay,az,mx,my,mz\n"
                                  << "0.00,0,0,0,0,0,9.81,,,\n"
                                  << "0.01,0,0,0,0,abc,9.81,,,\n";
-  const Result r = run_rig("estimate --input " + (dir / "bad.csv").string() +
-                           " --estimator pcf --output " + (dir / "q.csv").string());
+  const RigResult r = run_rig("estimate --input " + (dir / "bad.csv").string() +
+                              " --estimator pcf --output " + (dir / "q.csv").string());
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.output.find("bad.csv:3"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("ay"), std::string::npos) << r.output;
@@ -158,10 +141,10 @@ TEST(CliEstimate, BadRowIsNamedByLine) {
 
 TEST(CliEstimate, UnknownParameterListsTheKnownOnes) {
   const sim::SimulatedRun& run = base_run();
-  const fs::path dir = temp_dir();
+  const fs::path dir = ::imurig::test::scratch_dir("rig_cli_estimate");
   io::write_recording_csv(dir / "rec.csv", resample(run, 100.0, true, 3));
-  const Result r = run_rig("estimate --input " + (dir / "rec.csv").string() +
-                           " --estimator pcf --param kq=3 --output " + (dir / "q.csv").string());
+  const RigResult r = run_rig("estimate --input " + (dir / "rec.csv").string() +
+                              " --estimator pcf --param kq=3 --output " + (dir / "q.csv").string());
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.output.find("unknown parameter 'kq'"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("kp"), std::string::npos) << r.output;

@@ -15,7 +15,7 @@
 namespace imurig::sim {
 namespace {
 
-constexpr double kAccel = 180.0 * kDegToRad;
+using test::kTableAccel;
 
 Vec3 sample_std(const std::vector<Vec3>& v) {
   Vec3 mean = Vec3::Zero();
@@ -65,7 +65,8 @@ TEST(SimBno055, StaticRecordReproducesConfiguredWhiteSigma) {
 
 TEST(SimBno055, RegisterRoundingGivesMultiplesOfTheLsb) {
   const SimConfig cfg = make_sim_config(SimProfile::kRealistic);
-  const ScriptedProfile p({ProfilePhase::rest(2.0), ProfilePhase::rotate_for(kPi, 8.0)}, kAccel);
+  const ScriptedProfile p({ProfilePhase::rest(2.0), ProfilePhase::rotate_for(kPi, 8.0)},
+                          kTableAccel);
   SimConfig c = cfg;
   c.record_s = 12.0;
   const SimulatedRun run = simulate_run(c, p, 5);
@@ -163,7 +164,8 @@ TEST(SimBno055, GaussMarkovBiasIsStationaryWithConfiguredSigma) {
 TEST(SimBno055, SameSeedIdenticalDifferentSeedDifferent) {
   SimConfig cfg = make_sim_config(SimProfile::kRealistic);
   cfg.record_s = 30.0;
-  const ScriptedProfile p({ProfilePhase::rest(5.0), ProfilePhase::rotate_for(kPi, 20.0)}, kAccel);
+  const ScriptedProfile p({ProfilePhase::rest(5.0), ProfilePhase::rotate_for(kPi, 20.0)},
+                          kTableAccel);
   const SimulatedRun a = simulate_run(cfg, p, 1234);
   const SimulatedRun b = simulate_run(cfg, p, 1234);
   const SimulatedRun c = simulate_run(cfg, p, 1235);
@@ -183,7 +185,8 @@ TEST(SimBno055, AddingASourceDoesNotShiftTheOthers) {
   SimConfig more = base;
   more.imu.gyro.bias_instability_sigma = Vec3::Constant(0.001);
   more.imu.acc.bias_walk_density = Vec3::Constant(1e-3);
-  const ScriptedProfile p({ProfilePhase::rest(2.0), ProfilePhase::rotate_for(1.0, 15.0)}, kAccel);
+  const ScriptedProfile p({ProfilePhase::rest(2.0), ProfilePhase::rotate_for(1.0, 15.0)},
+                          kTableAccel);
   const SimulatedRun a = simulate_run(base, p, 77);
   const SimulatedRun b = simulate_run(more, p, 77);
   ASSERT_EQ(a.registers.size(), b.registers.size());
@@ -222,7 +225,8 @@ TEST(SimBno055, AddingASourceDoesNotShiftTheOthers) {
 TEST(SimBno055, RealisticMagnetometerRecordsChipRateOnReadGrid) {
   SimConfig cfg = make_sim_config(SimProfile::kRealistic);
   cfg.record_s = 100.0;
-  const ScriptedProfile p({ProfilePhase::rest(10.0), ProfilePhase::rotate_for(kPi, 80.0)}, kAccel);
+  const ScriptedProfile p({ProfilePhase::rest(10.0), ProfilePhase::rotate_for(kPi, 80.0)},
+                          kTableAccel);
   const SimulatedRun run = simulate_run(cfg, p, 8);
   const auto& mag = run.recording.mag;
   const double expected = 100.0 * 25.0 * (1.0 + 1000e-6) * (1.0 - 30e-6);
@@ -247,7 +251,8 @@ TEST(SimBno055, MagnetometerDelayShiftsThePhase) {
   cfg.imu.mag.chip_clock = DeviceClock{0.0, 0.0071};
   cfg.record_s = 30.0;
   const double rate = kPi;  // 180 °/s
-  const ScriptedProfile p({ProfilePhase::rest(2.0), ProfilePhase::rotate_for(rate, 26.0)}, kAccel);
+  const ScriptedProfile p({ProfilePhase::rest(2.0), ProfilePhase::rotate_for(rate, 26.0)},
+                          kTableAccel);
   SimConfig delayed = cfg;
   delayed.imu.mag.delay_s = 0.020;
   const SimulatedRun a = simulate_run(cfg, p, 1);

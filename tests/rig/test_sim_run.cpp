@@ -18,7 +18,7 @@
 namespace imurig::sim {
 namespace {
 
-constexpr double kAccel = 180.0 * kDegToRad;
+using test::kTableAccel;
 
 using test::noise_free;
 
@@ -26,7 +26,7 @@ TEST(SimRun, TruthMatchesWorldAndSamples) {
   SimConfig cfg = make_sim_config(SimProfile::kPaper);
   cfg.record_s = 20.0;
   const ScriptedProfile p({ProfilePhase::rest(5.0), ProfilePhase::rotate_for(kPi / 2, 10.0)},
-                          kAccel);
+                          kTableAccel);
   const SimulatedRun run = simulate_run(cfg, p, 2);
   ASSERT_EQ(run.truth.size(), 2000u);
   ASSERT_EQ(run.recording.gyr.size(), 2000u);
@@ -63,7 +63,7 @@ TEST(SimRun, NoiseFreeSamplesEqualTruthWithinHalfAnLsb) {
   SimConfig cfg = noise_free(make_sim_config(SimProfile::kPaper));
   cfg.record_s = 20.0;
   const ScriptedProfile p({ProfilePhase::rest(2.0), ProfilePhase::rotate_for(-2.0 * kPi, 15.0)},
-                          kAccel);
+                          kTableAccel);
   const SimulatedRun run = simulate_run(cfg, p, 3);
   double fig7_sq = 0.0;
   for (std::size_t k = 0; k < run.truth.size(); ++k) {
@@ -144,7 +144,8 @@ TEST(SimRun, ProfilesAndScenarios) {
   // A default-constructed config is the paper profile.
   SimConfig def;
   def.record_s = paper.record_s = 5.0;
-  const ScriptedProfile p({ProfilePhase::rest(1.0), ProfilePhase::rotate_for(1.0, 3.0)}, kAccel);
+  const ScriptedProfile p({ProfilePhase::rest(1.0), ProfilePhase::rotate_for(1.0, 3.0)},
+                          kTableAccel);
   EXPECT_EQ(simulate_run(def, p, 9).registers, simulate_run(paper, p, 9).registers);
   EXPECT_EQ(to_string(SimProfile::kRealistic), "realistic");
 
@@ -185,7 +186,7 @@ TEST(SimRun, GoldenPaperSeed1) {
   SimConfig cfg = make_sim_config(SimProfile::kPaper);
   cfg.record_s = 20.0;
   const ScriptedProfile p({ProfilePhase::rest(5.0), ProfilePhase::rotate_for(kPi / 2, 15.0)},
-                          kAccel);
+                          kTableAccel);
   const SimulatedRun run = simulate_run(cfg, p, 1);
   const std::string text = register_csv(run.registers);
   const std::filesystem::path path =

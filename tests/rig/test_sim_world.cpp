@@ -6,15 +6,16 @@
 #include "estimators/quaternion.hpp"
 #include "rig/sim/table_profile.hpp"
 #include "rig/sim/turntable_world.hpp"
+#include "tests/rig/sim_test_support.hpp"
 
 namespace imurig::sim {
 namespace {
 
-constexpr double kAccel = 180.0 * kDegToRad;
+using test::kTableAccel;
 
 ScriptedProfile cruise_profile(double rate_rad_s) {
   return ScriptedProfile({ProfilePhase::rest(1.0), ProfilePhase::rotate_for(rate_rad_s, 20.0)},
-                         kAccel);
+                         kTableAccel);
 }
 
 TEST(SimWorld, RestSpecificForceIsMinusRtG) {
@@ -64,18 +65,19 @@ TEST(SimWorld, TangentialAccelerationDuringRamp) {
   const ScriptedProfile p = cruise_profile(kPi);
   const TurntableWorld world(WorldConfig{}, p);
   const WorldState w = world.state(1.2);  // ramping up at 180 °/s²
-  ASSERT_DOUBLE_EQ(w.table.accel_rad_s2, kAccel);
+  ASSERT_DOUBLE_EQ(w.table.accel_rad_s2, kTableAccel);
   const double tangential = w.accel_w.dot(Vec3::UnitZ().cross(w.position_w).normalized());
-  EXPECT_NEAR(tangential, kAccel * 0.10, 1e-12);
+  EXPECT_NEAR(tangential, kTableAccel * 0.10, 1e-12);
   EXPECT_NEAR(-w.accel_w.dot(w.position_w.normalized()),
               w.table.rate_rad_s * w.table.rate_rad_s * 0.10, 1e-12);
-  EXPECT_LT((w.omega_dot_b - Vec3(0.0, 0.0, -kAccel)).norm(), 1e-12);
+  EXPECT_LT((w.omega_dot_b - Vec3(0.0, 0.0, -kTableAccel)).norm(), 1e-12);
 }
 
 // Finite differences of the analytic truth: attitude vs body rate, position vs acceleration,
 // with a tilted axis, an arbitrary mounting and speed ripple.
 TEST(SimWorld, KinematicsConsistentUnderTiltMountingAndRipple) {
-  const ScriptedProfile p({ProfilePhase::rest(0.5), ProfilePhase::rotate_for(2.0, 10.0)}, kAccel);
+  const ScriptedProfile p({ProfilePhase::rest(0.5), ProfilePhase::rotate_for(2.0, 10.0)},
+                          kTableAccel);
   WorldConfig cfg;
   cfg.radius_m = 0.13;
   cfg.q_table_sensor = from_euler_zyx(0.3, -0.2, 2.9);

@@ -13,39 +13,20 @@
 #include <nlohmann/json.hpp>
 
 #include "tests/sequences/sequence_test_support.hpp"
+#include "tests/support/rig_cli.hpp"
 
 namespace imurig::seq {
 namespace {
 
+using ::imurig::test::RigResult;
+using ::imurig::test::run_rig;
+using ::imurig::test::slurp;
+
 namespace fs = std::filesystem;
 using test::shipped;
 
-struct Result {
-  int exit_code;
-  std::string out;  // stdout
-  std::string err;  // stderr
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-Result run_rig(const std::string& args) {
-  const fs::path base = fs::temp_directory_path() / ("rig_plan_test_" + std::to_string(::getpid()));
-  const std::string command = std::string(IMURIG_RIG_EXE) + " " + args + " > " + base.string() +
-                              ".out 2> " + base.string() + ".err";
-  const int status = std::system(command.c_str());
-  Result r{WEXITSTATUS(status), slurp(base.string() + ".out"), slurp(base.string() + ".err")};
-  fs::remove(base.string() + ".out");
-  fs::remove(base.string() + ".err");
-  return r;
-}
-
 TEST(CliPlan, Table4NamesEveryRunAndTheEta) {
-  const Result r = run_rig("plan " + shipped("table4.toml").string());
+  const RigResult r = run_rig("plan " + shipped("table4.toml").string());
   EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
   for (const char* name :
        {"run1-18dps", "run2-36dps", "run3-90dps", "run4-180dps", "run5-270dps"}) {
@@ -58,7 +39,7 @@ TEST(CliPlan, Table4NamesEveryRunAndTheEta) {
 }
 
 TEST(CliPlan, JsonWithTheRigConfiguration) {
-  const Result r =
+  const RigResult r =
       run_rig("plan smoke --format json --rig " + shipped("rig.example.toml").string());
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   const nlohmann::json j = nlohmann::json::parse(r.out);
@@ -79,7 +60,7 @@ TEST(CliPlan, ErrorsExitNonZeroAndNameThePlace) {
   const fs::path bad = dir / "fast.toml";
   std::ofstream(bad) << "name = \"fast\"\n[defaults]\nrecord_length_s = 600\nrest_before_s = 100\n"
                         "[[runs]]\nname = \"too-fast\"\nrate_dps = 900\nrevolutions = 10\n";
-  Result r = run_rig("plan " + bad.string() + " --rig " + shipped("rig.example.toml").string());
+  RigResult r = run_rig("plan " + bad.string() + " --rig " + shipped("rig.example.toml").string());
   EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
   EXPECT_NE(r.out.find(bad.string() + ":7:12: error: run 'too-fast' phase 2: rate_dps = 900 °/s "
                                       "exceeds the stage's maximum speed 720 °/s"),

@@ -11,10 +11,9 @@
 namespace imurig::sim {
 namespace {
 
-namespace reg = fw::bno055reg;
+namespace bno_reg = fw::bno055reg;
 using fw::hal::Status;
 
-constexpr double kStandardGravity = 9.80665;  // the chip's g (UNIT_SEL mg)
 constexpr double kGyrLsbPerRps = 900.0;
 constexpr std::uint64_t kModelSeedStream = 7000;
 
@@ -113,10 +112,10 @@ void SimulatedBno055::fill_data(rig::RigClock::time_point t, std::uint8_t first,
   const WorldState w = world_.state(world_s);
   auto covers = [first, last](std::uint8_t lo) { return first <= lo + 5 && last >= lo; };
   const auto span_at = [this](std::uint8_t r) {
-    return std::span<std::uint8_t>(data_).subspan(static_cast<std::size_t>(r - reg::kRegAccData),
-                                                  6);
+    return std::span<std::uint8_t>(data_).subspan(
+        static_cast<std::size_t>(r - bno_reg::kRegAccData), 6);
   };
-  if (covers(reg::kRegAccData)) {
+  if (covers(bno_reg::kRegAccData)) {
     std::array<std::int16_t, 3> c = model_->sample_acc(w.specific_force_b);
     if ((unit_sel_ & fw::kUnitSelAccMg) != 0) {
       const double limit = acc_range_g(acc_config_) * 1000.0;
@@ -125,13 +124,13 @@ void SimulatedBno055::fill_data(rig::RigClock::time_point t, std::uint8_t first,
             static_cast<double>(v) / fw::bno055::kAccLsbPerMps2 / kStandardGravity * 1000.0, limit);
       }
     }
-    store_triad(span_at(reg::kRegAccData), c);
+    store_triad(span_at(bno_reg::kRegAccData), c);
   }
-  if (covers(reg::kRegMagData)) {
+  if (covers(bno_reg::kRegMagData)) {
     const Bno055Model::MagPoll poll = model_->poll_mag(local_ns(t));
     if (poll.fresh) {
       const WorldState at = world_.state(poll.field_time_s);
-      store_triad(span_at(reg::kRegMagData), model_->sample_mag(at.field_b_uT));
+      store_triad(span_at(bno_reg::kRegMagData), model_->sample_mag(at.field_b_uT));
     }
   }
   if (covers(fw::bno055::kRegGyrData)) {
@@ -163,29 +162,29 @@ std::uint8_t SimulatedBno055::page0(std::uint8_t r) const {
       return 0x03;
     case 0x06:
       return 0x15;  // BL_REV_ID
-    case reg::kRegPageId:
+    case bno_reg::kRegPageId:
       return page_;
-    case reg::kRegTemp: {
+    case bno_reg::kRegTemp: {
       if ((unit_sel_ & fw::kUnitSelTempF) != 0) {
         return static_cast<std::uint8_t>(
             static_cast<std::int8_t>((config_.temperature_c * 9 / 5 + 32) * 2));
       }
       return static_cast<std::uint8_t>(config_.temperature_c);
     }
-    case reg::kRegSysStatus:
+    case bno_reg::kRegSysStatus:
       // 0 idle (CONFIG), 6 running without fusion (AMG)
       return opr_mode_ == fw::bno055::kOprModeAmg ? 6 : 0;
-    case reg::kRegSysErr:
+    case bno_reg::kRegSysErr:
       return 0;
-    case reg::kRegUnitSel:
+    case bno_reg::kRegUnitSel:
       return unit_sel_;
-    case reg::kRegOprMode:
+    case bno_reg::kRegOprMode:
       return opr_mode_;
-    case reg::kRegPwrMode:
+    case bno_reg::kRegPwrMode:
       return pwr_mode_;
     default:
-      if (r >= reg::kRegAccData && r < reg::kRegAccData + 18) {
-        return data_[static_cast<std::size_t>(r - reg::kRegAccData)];
+      if (r >= bno_reg::kRegAccData && r < bno_reg::kRegAccData + 18) {
+        return data_[static_cast<std::size_t>(r - bno_reg::kRegAccData)];
       }
       return 0;
   }
@@ -193,13 +192,13 @@ std::uint8_t SimulatedBno055::page0(std::uint8_t r) const {
 
 std::uint8_t SimulatedBno055::page1(std::uint8_t r) const {
   switch (r) {
-    case reg::kRegPageId:
+    case bno_reg::kRegPageId:
       return page_;
-    case reg::kRegAccConfig:
+    case bno_reg::kRegAccConfig:
       return acc_config_;
-    case reg::kRegMagConfig:
+    case bno_reg::kRegMagConfig:
       return mag_config_;
-    case reg::kRegGyrConfig0:
+    case bno_reg::kRegGyrConfig0:
       return gyr_config0_;
     default:
       return 0;
@@ -215,11 +214,12 @@ Status SimulatedBno055::read(std::uint8_t r, std::span<std::uint8_t> out) {
     return Status::kNack;
   }
   const std::size_t last = static_cast<std::size_t>(r) + out.size() - 1;
-  if (page_ == 0 && !out.empty() && last >= reg::kRegAccData &&
-      r < reg::kRegAccData + reg::kAmgBurstSize) {
-    const auto first = static_cast<std::uint8_t>(r < reg::kRegAccData ? reg::kRegAccData : r);
-    const auto end =
-        static_cast<std::uint8_t>(last > reg::kRegAccData + 17u ? reg::kRegAccData + 17u : last);
+  if (page_ == 0 && !out.empty() && last >= bno_reg::kRegAccData &&
+      r < bno_reg::kRegAccData + bno_reg::kAmgBurstSize) {
+    const auto first =
+        static_cast<std::uint8_t>(r < bno_reg::kRegAccData ? bno_reg::kRegAccData : r);
+    const auto end = static_cast<std::uint8_t>(
+        last > bno_reg::kRegAccData + 17u ? bno_reg::kRegAccData + 17u : last);
     fill_data(t, first, end);
   }
   for (std::size_t i = 0; i < out.size(); ++i) {
@@ -242,37 +242,37 @@ Status SimulatedBno055::write(std::uint8_t r, std::span<const std::uint8_t> data
   for (std::size_t i = 0; i < data.size(); ++i) {
     const auto a = static_cast<std::uint8_t>(r + i);
     const std::uint8_t v = data[i];
-    if (a == reg::kRegPageId) {
+    if (a == bno_reg::kRegPageId) {
       page_ = v & 0x01;
       continue;
     }
     if (page_ == 1) {
       if (!config_mode) continue;  // configuration is taken in CONFIG mode only
-      if (a == reg::kRegAccConfig) acc_config_ = v;
-      if (a == reg::kRegMagConfig) mag_config_ = v;
-      if (a == reg::kRegGyrConfig0) gyr_config0_ = v & 0x3F;
+      if (a == bno_reg::kRegAccConfig) acc_config_ = v;
+      if (a == bno_reg::kRegMagConfig) mag_config_ = v;
+      if (a == bno_reg::kRegGyrConfig0) gyr_config0_ = v & 0x3F;
       continue;
     }
     switch (a) {
-      case reg::kRegUnitSel:
+      case bno_reg::kRegUnitSel:
         if (config_mode) unit_sel_ = v;
         break;
-      case reg::kRegOprMode: {
+      case bno_reg::kRegOprMode: {
         const std::uint8_t mode = v & 0x0F;
         if (mode == opr_mode_) break;
         const auto delay = std::chrono::microseconds(opr_mode_ == fw::bno055::kOprModeConfig
-                                                         ? reg::kConfigToOtherUs
-                                                         : reg::kOtherToConfigUs);
+                                                         ? bno_reg::kConfigToOtherUs
+                                                         : bno_reg::kOtherToConfigUs);
         mode_ready_at_ = t + delay;
         opr_mode_ = mode;
         if (mode == fw::bno055::kOprModeAmg) ensure_model();
         break;
       }
-      case reg::kRegPwrMode:
+      case bno_reg::kRegPwrMode:
         if (config_mode) pwr_mode_ = v & 0x03;
         break;
-      case reg::kRegSysTrigger:
-        if ((v & reg::kSysTriggerReset) != 0) {
+      case bno_reg::kRegSysTrigger:
+        if ((v & bno_reg::kSysTriggerReset) != 0) {
           cpu_.charge(static_cast<std::int64_t>(2 + data.size()) * config_.i2c_byte);
           reset_registers(cpu_.now());
           return Status::kOk;

@@ -1,4 +1,5 @@
 #include "rig/sim/module/simulated_storage.hpp"
+#include "rig/common/random.hpp"
 
 #include <algorithm>
 #include <stdexcept>
@@ -12,11 +13,6 @@ constexpr std::uint64_t kSector = 512;
 
 std::uint64_t sectors(std::uint64_t bytes) {
   return (bytes + kSector - 1) / kSector;
-}
-
-// Uniform [0, 1) from the top 53 bits: identical on every standard library.
-double uniform01(std::mt19937_64& rng) {
-  return static_cast<double>(rng() >> 11) * 0x1.0p-53;
 }
 
 }  // namespace

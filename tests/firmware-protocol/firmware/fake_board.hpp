@@ -17,6 +17,7 @@
 #include "firmware-protocol/firmware/module.hpp"
 #include "firmware-protocol/frame_decoder.hpp"
 #include "firmware-protocol/message_codec.hpp"
+#include "tests/firmware-protocol/proto_test_util.hpp"
 
 namespace imurig::fw::test {
 
@@ -207,12 +208,6 @@ struct FakeLink final : hal::SerialLink {
   std::deque<std::uint8_t> rx;
   std::vector<std::uint8_t> tx;
   int writes = 0;
-};
-
-struct ReceivedFrame {
-  FrameHeader header;
-  std::vector<std::uint8_t> payload;
-  FrameView view() const { return FrameView{header, payload}; }
 };
 
 /// The board: runs the core in steps of `step_us`, firing the sample interrupt at its tick.

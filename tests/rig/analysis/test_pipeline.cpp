@@ -10,9 +10,12 @@
 #include "rig/analysis/pipeline.hpp"
 #include "rig/analysis/run_estimators.hpp"
 #include "tests/rig/analysis/stored_run_fixture.hpp"
+#include "tests/support/error_text.hpp"
 
 namespace imurig::analysis {
 namespace {
+
+using ::imurig::test::error_of;
 
 using testing::turning_recording;
 
@@ -25,16 +28,6 @@ PipelineOptions fast_options(unsigned threads = 2) {
   PipelineOptions o;
   o.threads = threads;
   return o;
-}
-
-template <typename F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "(no error)";
 }
 
 TEST(Pipeline, FixtureIsARealTurningRecording) {

@@ -13,9 +13,12 @@
 #include "rig/analysis/run_estimators.hpp"
 #include "rig/analysis/stored_run.hpp"
 #include "tests/rig/analysis/stored_run_fixture.hpp"
+#include "tests/support/error_text.hpp"
 
 namespace imurig::analysis {
 namespace {
+
+using ::imurig::test::error_of;
 
 namespace fs = std::filesystem;
 
@@ -44,16 +47,6 @@ class StoredRunTest : public ::testing::Test {
   fs::path dir_;
   std::unique_ptr<db::Store> store_;
 };
-
-template <typename F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
 
 StoredRunOptions options() {
   StoredRunOptions o;

@@ -13,10 +13,13 @@
 #include <vector>
 
 #include "db/store.hpp"
+#include "tests/support/rig_cli.hpp"
 
 namespace imurig::exchange::testing {
 
 namespace fs = std::filesystem;
+
+using ::imurig::test::slurp;
 
 inline fs::path fresh_dir(const std::string& tag) {
   const fs::path d =
@@ -24,13 +27,6 @@ inline fs::path fresh_dir(const std::string& tag) {
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
-}
-
-inline std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
 }
 
 inline void spit(const fs::path& p, const std::string& text) {

@@ -14,27 +14,16 @@
 #include "rig/analysis/stored_run.hpp"
 #include "tests/rig/analysis/stored_run_fixture.hpp"
 #include "tests/rig/exchange/exchange_test_support.hpp"
+#include "tests/support/rig_cli.hpp"
 
 namespace imurig::exchange {
 namespace {
 
+using ::imurig::test::RigResult;
+using ::imurig::test::run_rig;
+using ::imurig::test::slurp;
+
 using namespace testing;
-
-struct Result {
-  int exit_code;
-  std::string output;
-};
-
-Result run_rig(const std::string& args) {
-  const fs::path log =
-      fs::temp_directory_path() / ("rig_cli_exchange_" + std::to_string(::getpid()) + ".log");
-  const std::string command =
-      std::string(IMURIG_RIG_EXE) + " " + args + " > " + log.string() + " 2>&1";
-  const int status = std::system(command.c_str());
-  const std::string text = slurp(log);
-  fs::remove(log);
-  return {WEXITSTATUS(status), text};
-}
 
 // metrics.csv without its analysis-id column, so databases with other ids compare.
 std::string metrics_without_ids(const std::string& text) {
@@ -64,11 +53,11 @@ TEST(CliExchange, ExportImportAnalyzeReproducesTheMetrics) {
     analysis::testing::store_simulated(store, analysis::testing::static_recording(), "allan",
                                        db::RunKind::kStatic, 0.0, std::nullopt, 60.0);
   }
-  const Result exported =
+  const RigResult exported =
       run_rig("export run 1 --db " + db.string() + " --out " + (dir / "r1").string());
   ASSERT_EQ(exported.exit_code, 0) << exported.output;
   EXPECT_NE(exported.output.find("samples.csv"), std::string::npos) << exported.output;
-  const Result again =
+  const RigResult again =
       run_rig("export run 1 --db " + db.string() + " --out " + (dir / "r1").string());
   EXPECT_NE(again.exit_code, 0);
   EXPECT_NE(again.output.find("not empty (use --force"), std::string::npos) << again.output;
@@ -77,9 +66,9 @@ TEST(CliExchange, ExportImportAnalyzeReproducesTheMetrics) {
             0);
 
   const fs::path db2 = dir / "imported.db";
-  const Result imported = run_rig("import " + (dir / "r1" / "samples.csv").string() + " --db " +
-                                  db2.string() + " --name old --rate 90 --truth " +
-                                  (dir / "r1" / "truth.csv").string() + " --analyze");
+  const RigResult imported = run_rig("import " + (dir / "r1" / "samples.csv").string() + " --db " +
+                                     db2.string() + " --name old --rate 90 --truth " +
+                                     (dir / "r1" / "truth.csv").string() + " --analyze");
   ASSERT_EQ(imported.exit_code, 0) << imported.output;
   EXPECT_TRUE(imported.output.starts_with("run 1 ")) << imported.output;
   {
@@ -94,29 +83,29 @@ TEST(CliExchange, ExportImportAnalyzeReproducesTheMetrics) {
             metrics_without_ids(slurp(dir / "r1" / "metrics.csv")));
 
   // Without truth: recorded, and analyze says it needs one.
-  const Result no_truth = run_rig("import " + (dir / "r1" / "recording.bin").string() + " --db " +
-                                  db2.string() + " --campaign lab");
+  const RigResult no_truth = run_rig("import " + (dir / "r1" / "recording.bin").string() +
+                                     " --db " + db2.string() + " --campaign lab");
   ASSERT_EQ(no_truth.exit_code, 0) << no_truth.output;
   EXPECT_TRUE(no_truth.output.starts_with("run 2 ")) << no_truth.output;
   EXPECT_NE(no_truth.output.find("need a truth"), std::string::npos) << no_truth.output;
-  const Result refused = run_rig("analyze 2 --db " + db2.string());
+  const RigResult refused = run_rig("analyze 2 --db " + db2.string());
   EXPECT_NE(refused.exit_code, 0);
   EXPECT_NE(refused.output.find("has no truth"), std::string::npos) << refused.output;
 
   // Static run: analyse, then noise export.
   ASSERT_EQ(run_rig("analyze 2 --db " + db.string()).exit_code, 0);
-  const Result noise =
+  const RigResult noise =
       run_rig("export noise 2 --db " + db.string() + " --kalibr " + (dir / "imu.yaml").string() +
               " --json " + (dir / "n.json").string());
   ASSERT_EQ(noise.exit_code, 0) << noise.output;
   EXPECT_NE(slurp(dir / "imu.yaml").find("gyroscope_noise_density"), std::string::npos);
   EXPECT_NE(slurp(dir / "n.json").find("imurig-noise-model"), std::string::npos);
-  const Result no_model =
+  const RigResult no_model =
       run_rig("export noise 1 --db " + db.string() + " --kalibr " + (dir / "x.yaml").string());
   EXPECT_NE(no_model.exit_code, 0);
   EXPECT_NE(no_model.output.find("has no noise model"), std::string::npos) << no_model.output;
 
-  const Result campaign =
+  const RigResult campaign =
       run_rig("export campaign last --db " + db.string() + " --out " + (dir / "c").string());
   ASSERT_EQ(campaign.exit_code, 0) << campaign.output;
   EXPECT_TRUE(fs::exists(dir / "c" / "manifest.json"));

@@ -5,9 +5,12 @@
 #include <vector>
 
 #include "rig/transport/memory_pipe.hpp"
+#include "tests/rig/transport/transport_test_support.hpp"
 
 namespace imurig::rig {
 namespace {
+
+using ::imurig::rig::test::read_exactly;
 
 using namespace std::chrono_literals;
 
@@ -15,17 +18,6 @@ std::vector<std::uint8_t> counting_bytes(std::size_t n) {
   std::vector<std::uint8_t> bytes(n);
   std::iota(bytes.begin(), bytes.end(), std::uint8_t{0});
   return bytes;
-}
-
-std::vector<std::uint8_t> read_exactly(EventLoop& loop, ByteStream& stream, std::size_t n) {
-  std::vector<std::uint8_t> got;
-  std::array<std::uint8_t, 64> buffer{};
-  while (got.size() < n) {
-    const auto r = read_some(loop, stream, buffer, 1s);
-    if (r.error) break;
-    got.insert(got.end(), buffer.begin(), buffer.begin() + static_cast<std::ptrdiff_t>(r.bytes));
-  }
-  return got;
 }
 
 TEST(MemoryPipe, CarriesBytesBothWaysUnchanged) {
@@ -36,9 +28,9 @@ TEST(MemoryPipe, CarriesBytesBothWaysUnchanged) {
   auto device = pipe.device_end();
   const auto data = counting_bytes(200);
   ASSERT_FALSE(write_all(loop, *host, data, 1s).error);
-  EXPECT_EQ(read_exactly(loop, *device, data.size()), data);
+  EXPECT_EQ(read_exactly(loop, *device, data.size(), 1s), data);
   ASSERT_FALSE(write_all(loop, *device, data, 1s).error);
-  EXPECT_EQ(read_exactly(loop, *host, data.size()), data);
+  EXPECT_EQ(read_exactly(loop, *host, data.size(), 1s), data);
   EXPECT_EQ(host->describe(), "sim:sim");
 }
 
@@ -54,7 +46,7 @@ TEST(MemoryPipe, PacesAtTheBaudRate) {
   const auto start = RigClock::now();
   ASSERT_FALSE(write_all(loop, *host, data, 5s).error);
   EXPECT_EQ(RigClock::now() - start, 1s);
-  EXPECT_EQ(read_exactly(loop, *device, data.size()).size(), data.size());
+  EXPECT_EQ(read_exactly(loop, *device, data.size(), 1s).size(), data.size());
 }
 
 TEST(MemoryPipe, ReadTimesOutAndTheStreamStaysUsable) {
@@ -69,7 +61,7 @@ TEST(MemoryPipe, ReadTimesOutAndTheStreamStaysUsable) {
   EXPECT_EQ(to_ns(RigClock::now()), 250'000'000);
   const std::array<std::uint8_t, 3> hello{1, 2, 3};
   ASSERT_FALSE(write_all(loop, *device, hello, 1s).error);
-  EXPECT_EQ(read_exactly(loop, *host, 3), std::vector<std::uint8_t>({1, 2, 3}));
+  EXPECT_EQ(read_exactly(loop, *host, 3, 1s), std::vector<std::uint8_t>({1, 2, 3}));
 }
 
 TEST(MemoryPipe, InjectsSeededCorruptionAndDropsReproducibly) {
@@ -114,7 +106,7 @@ TEST(MemoryPipe, SilentLinkLossDropsBytesUntilRestored) {
   EXPECT_TRUE(pipe.link_up());
   const std::array<std::uint8_t, 2> kept{4, 5};
   ASSERT_FALSE(write_all(loop, *host, kept, 1s).error);
-  EXPECT_EQ(read_exactly(loop, *device, 2), std::vector<std::uint8_t>({4, 5}));
+  EXPECT_EQ(read_exactly(loop, *device, 2, 1s), std::vector<std::uint8_t>({4, 5}));
 }
 
 TEST(MemoryPipe, DisconnectFailsOperationsWithLinkDown) {

@@ -16,9 +16,14 @@
 
 #include "rig/transport/connection_string.hpp"
 #include "rig/transport/port_discovery.hpp"
+#include "tests/support/rig_cli.hpp"
 
 namespace imurig::rig {
 namespace {
+
+using ::imurig::test::RigResult;
+using ::imurig::test::run_rig;
+using ::imurig::test::slurp;
 
 PortInfo usb_port(std::string path, std::uint16_t vid, std::uint16_t pid,
                   std::string manufacturer = "", std::string product = "") {
@@ -175,26 +180,8 @@ TEST(PortDiscovery, ListingThisMachineSucceeds) {
   for (const PortInfo& p : ports) EXPECT_FALSE(p.path.empty());
 }
 
-struct CommandResult {
-  int exit_code;
-  std::string out;
-};
-
-CommandResult run_rig(const std::string& args) {
-  const auto log =
-      std::filesystem::temp_directory_path() / ("rig_ports_test_" + std::to_string(::getpid()));
-  const std::string command =
-      std::string(IMURIG_RIG_EXE) + " " + args + " > " + log.string() + " 2>&1";
-  const int status = std::system(command.c_str());
-  std::ifstream in(log);
-  std::stringstream text;
-  text << in.rdbuf();
-  std::filesystem::remove(log);
-  return {WEXITSTATUS(status), text.str()};
-}
-
 TEST(RigPorts, JsonListsWhatDiscoveryFinds) {
-  const CommandResult r = run_rig("ports --json");
+  const RigResult r = run_rig("ports --json");
   ASSERT_EQ(r.exit_code, 0) << r.out;
   const nlohmann::json j = nlohmann::json::parse(r.out);
   ASSERT_TRUE(j.is_array());
@@ -203,7 +190,7 @@ TEST(RigPorts, JsonListsWhatDiscoveryFinds) {
     EXPECT_TRUE(port.contains("path"));
     EXPECT_TRUE(port.contains("known"));
   }
-  const CommandResult filtered = run_rig("ports --json --known --vid-pid 2341:003e");
+  const RigResult filtered = run_rig("ports --json --known --vid-pid 2341:003e");
   ASSERT_EQ(filtered.exit_code, 0) << filtered.out;
   const nlohmann::json f = nlohmann::json::parse(filtered.out);
   for (const auto& port : f) EXPECT_EQ(port["vid_pid"], "2341:003e");
@@ -211,7 +198,7 @@ TEST(RigPorts, JsonListsWhatDiscoveryFinds) {
 
 TEST(RigPorts, TextSaysWhenThereAreNoPorts) {
   const std::vector<PortInfo> ports = list_ports();
-  const CommandResult r = run_rig("ports");
+  const RigResult r = run_rig("ports");
   ASSERT_EQ(r.exit_code, 0) << r.out;
   if (ports.empty()) {
     EXPECT_NE(r.out.find("no serial ports found"), std::string::npos) << r.out;
@@ -220,20 +207,20 @@ TEST(RigPorts, TextSaysWhenThereAreNoPorts) {
     EXPECT_NE(r.out.find(ports.front().path), std::string::npos) << r.out;
   }
   // An ID no device has (0000:0000 is not assigned): nothing matches, still exit 0.
-  const CommandResult none = run_rig("ports --vid-pid 0000:0000");
+  const RigResult none = run_rig("ports --vid-pid 0000:0000");
   ASSERT_EQ(none.exit_code, 0) << none.out;
   EXPECT_NE(none.out.find(ports.empty() ? "no serial ports found" : "no serial ports match"),
             std::string::npos)
       << none.out;
-  const CommandResult json = run_rig("ports --json --vid-pid 0000:0000");
+  const RigResult json = run_rig("ports --json --vid-pid 0000:0000");
   ASSERT_EQ(json.exit_code, 0) << json.out;
   EXPECT_EQ(nlohmann::json::parse(json.out), nlohmann::json::array());
 }
 
 TEST(RigPorts, BadVidPidNamesTheOption) {
-  const CommandResult r = run_rig("ports --vid-pid arduino");
+  const RigResult r = run_rig("ports --vid-pid arduino");
   EXPECT_NE(r.exit_code, 0);
-  EXPECT_NE(r.out.find("--vid-pid 'arduino'"), std::string::npos) << r.out;
+  EXPECT_NE(r.err.find("--vid-pid 'arduino'"), std::string::npos) << r.output;
 }
 
 }  // namespace

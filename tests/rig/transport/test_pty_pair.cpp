@@ -13,22 +13,15 @@
 
 #include "rig/transport/pty_pair.hpp"
 #include "rig/transport/serial_stream.hpp"
+#include "tests/rig/transport/transport_test_support.hpp"
 
 namespace imurig::rig {
 namespace {
 
+using ::imurig::rig::test::settings_for;
+using ::imurig::rig::test::WallTime;
+
 using namespace std::chrono_literals;
-
-struct WallTime {
-  WallTime() { set_time_mode(TimeMode::kScaledWall, 1.0); }
-  ~WallTime() { set_time_mode(TimeMode::kVirtual); }
-};
-
-SerialSettings settings_for(const PtyPair& pty) {
-  SerialSettings s;
-  s.path = pty.slave_path();
-  return s;
-}
 
 TEST(PtyPair, SlaveIsADevicePathAndMasterAStream) {
   const WallTime wall;

@@ -14,40 +14,21 @@
 
 #include "rig/transport/pty_pair.hpp"
 #include "rig/transport/serial_stream.hpp"
+#include "tests/rig/transport/transport_test_support.hpp"
 
 namespace imurig::rig {
 namespace {
 
-using namespace std::chrono_literals;
+using ::imurig::rig::test::read_exactly;
+using ::imurig::rig::test::settings_for;
+using ::imurig::rig::test::WallTime;
 
-// Wall time for the test's duration; the rest of test_rig expects virtual time.
-struct WallTime {
-  WallTime() { set_time_mode(TimeMode::kScaledWall, 1.0); }
-  ~WallTime() { set_time_mode(TimeMode::kVirtual); }
-};
+using namespace std::chrono_literals;
 
 std::vector<std::uint8_t> every_byte_value() {
   std::vector<std::uint8_t> bytes(256);
   std::iota(bytes.begin(), bytes.end(), std::uint8_t{0});
   return bytes;
-}
-
-std::vector<std::uint8_t> read_exactly(EventLoop& loop, ByteStream& stream, std::size_t n) {
-  std::vector<std::uint8_t> got;
-  std::array<std::uint8_t, 512> buffer{};
-  while (got.size() < n) {
-    const auto r = read_some(loop, stream, buffer, 500ms);
-    if (r.error) break;
-    got.insert(got.end(), buffer.begin(), buffer.begin() + static_cast<std::ptrdiff_t>(r.bytes));
-  }
-  return got;
-}
-
-SerialSettings settings_for(const PtyPair& pty) {
-  SerialSettings s;
-  s.path = pty.slave_path();
-  s.baud = 115200;
-  return s;
 }
 
 TEST(SerialStream, CarriesEveryByteValueBothWaysOverAPty) {
@@ -58,9 +39,9 @@ TEST(SerialStream, CarriesEveryByteValueBothWaysOverAPty) {
   // Every value, CR, LF, ^C, XON/XOFF and 0x00 included: raw mode must pass them untouched.
   const auto data = every_byte_value();
   ASSERT_FALSE(write_all(loop, *port, data, 500ms).error);
-  EXPECT_EQ(read_exactly(loop, pty.master(), data.size()), data);
+  EXPECT_EQ(read_exactly(loop, pty.master(), data.size(), 500ms), data);
   ASSERT_FALSE(write_all(loop, pty.master(), data, 500ms).error);
-  EXPECT_EQ(read_exactly(loop, *port, data.size()), data);
+  EXPECT_EQ(read_exactly(loop, *port, data.size(), 500ms), data);
   EXPECT_EQ(port->describe(), "serial://" + pty.slave_path() + "?baud=115200");
 }
 
@@ -76,7 +57,7 @@ TEST(SerialStream, ReadTimesOutAndTheStreamStaysUsable) {
   EXPECT_TRUE(port->is_open());
   const std::vector<std::uint8_t> reply = {'@', '0', '1', '\r', '\n'};
   ASSERT_FALSE(write_all(loop, pty.master(), reply, 500ms).error);
-  EXPECT_EQ(read_exactly(loop, *port, reply.size()), reply);
+  EXPECT_EQ(read_exactly(loop, *port, reply.size(), 500ms), reply);
 }
 
 TEST(SerialStream, AppliesTheLineSettingsInRawMode) {

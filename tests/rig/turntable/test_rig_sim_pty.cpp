@@ -31,7 +31,7 @@ namespace {
 using namespace std::chrono_literals;
 
 constexpr double kTimeScale = 10.0;
-constexpr std::int64_t kTurn = 1536000;
+constexpr std::int64_t kPtyMicrostepsPerTurn = 1536000;
 
 // A child process whose stdout we read. The wall-clock limit only keeps a broken child from
 // hanging the suite; nothing is asserted about how long anything takes.
@@ -157,7 +157,7 @@ TEST(RigSimOverPty, DriverTurnsExactlyStopsOnAStallAndRecoversOnlyWhenCleared) {
     const auto id = driver.identify();
     ASSERT_TRUE(id.ok()) << id.error().message;
     EXPECT_FALSE(id->homed);
-    EXPECT_EQ(id->microsteps_per_revolution, kTurn);
+    EXPECT_EQ(id->microsteps_per_revolution, kPtyMicrostepsPerTurn);
     ASSERT_TRUE(driver.home(wait).ok());
 
     // A Table 4 phase in revolutions ends exactly on whole turns, over the real serial path.
@@ -168,7 +168,7 @@ TEST(RigSimOverPty, DriverTurnsExactlyStopsOnAStallAndRecoversOnlyWhenCleared) {
     wait.on_sample = [&](const PositionReading&) { ++samples; };
     const auto end = driver.wait_until_idle(wait);
     ASSERT_TRUE(end.ok()) << end.error().message;
-    EXPECT_EQ(end->microsteps, start->microsteps + kTurn);
+    EXPECT_EQ(end->microsteps, start->microsteps + kPtyMicrostepsPerTurn);
     EXPECT_GT(samples, 10u);
 
     // The next turn passes 540°: the stage stalls, the poll reports it, the run is stopped.
@@ -195,7 +195,7 @@ TEST(RigSimOverPty, DriverTurnsExactlyStopsOnAStallAndRecoversOnlyWhenCleared) {
     ASSERT_TRUE(driver.move_revolutions(1.0, -180.0).ok());
     const auto back = driver.wait_until_idle(wait);
     ASSERT_TRUE(back.ok()) << back.error().message;
-    EXPECT_EQ(back->microsteps, where->microsteps - kTurn);
+    EXPECT_EQ(back->microsteps, where->microsteps - kPtyMicrostepsPerTurn);
   }
   set_time_mode(TimeMode::kVirtual);
 

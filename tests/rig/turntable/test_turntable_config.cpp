@@ -10,7 +10,7 @@
 namespace imurig::rig::zaber {
 namespace {
 
-std::string error_of(const std::string& text) {
+std::string config_error_of(const std::string& text) {
   try {
     (void)parse_turntable_config(text, "rig.yaml");
   } catch (const std::invalid_argument& e) {
@@ -59,17 +59,18 @@ TEST(TurntableConfig, ReadsEveryKey) {
 }
 
 TEST(TurntableConfig, ErrorsNameTheFileLineAndKey) {
-  EXPECT_NE(error_of("turntable:\n  device: 1\n  speed: 3\n")
+  EXPECT_NE(config_error_of("turntable:\n  device: 1\n  speed: 3\n")
                 .find("rig.yaml:3: turntable.speed: "
                       "unknown key"),
             std::string::npos);
-  EXPECT_NE(error_of("turntable:\n  resolution: many\n")
+  EXPECT_NE(config_error_of("turntable:\n  resolution: many\n")
                 .find("rig.yaml:2: turntable.resolution: expected an integer"),
             std::string::npos);
-  EXPECT_NE(error_of("turntable:\n  degrees_per_microstep: -1\n").find("degrees_per_microstep"),
-            std::string::npos);
-  EXPECT_NE(error_of("module: {}\n").find("no 'turntable:' section"), std::string::npos);
-  EXPECT_NE(error_of("turntable: [1, 2\n").find("rig.yaml:"), std::string::npos);
+  EXPECT_NE(
+      config_error_of("turntable:\n  degrees_per_microstep: -1\n").find("degrees_per_microstep"),
+      std::string::npos);
+  EXPECT_NE(config_error_of("module: {}\n").find("no 'turntable:' section"), std::string::npos);
+  EXPECT_NE(config_error_of("turntable: [1, 2\n").find("rig.yaml:"), std::string::npos);
 }
 
 }  // namespace

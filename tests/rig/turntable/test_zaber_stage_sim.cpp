@@ -16,7 +16,7 @@ using namespace std::chrono_literals;
 using sim::zaber::StageTrajectory;
 using test::RawStage;
 
-constexpr double kM = 0.000234375;  // degrees per microstep
+constexpr double kStageDegPerMicrostep = 0.000234375;  // degrees per microstep
 
 TEST(StageTrajectory, TrapezoidEndsExactlyOnTarget) {
   StageTrajectory t(1000.0);
@@ -241,7 +241,7 @@ TEST(ZaberStageSim, StallAtAnAngle) {
   s.ask("/1 1 move rel 1536000");  // one turn at maxspeed
   s.loop.run_for(5s);
   EXPECT_EQ(s.stage.active_warnings().front(), "FS");
-  EXPECT_NEAR(static_cast<double>(s.stage.counter()) * kM, 45.0, 1e-3);
+  EXPECT_NEAR(static_cast<double>(s.stage.counter()) * kStageDegPerMicrostep, 45.0, 1e-3);
 }
 
 TEST(ZaberStageSim, ChecksumsAndAlertsWhenSwitchedOn) {
@@ -300,9 +300,9 @@ TEST(ZaberStageSim, IsTheWorldsTableAngleSource) {
   s.loop.run_for(3s);
   const double t = 2.0;
   const sim::TableState st = s.stage.state(t);
-  const double rate = 629146 / 1.6384 * kM * kDegToRad;
+  const double rate = 629146 / 1.6384 * kStageDegPerMicrostep * kDegToRad;
   EXPECT_NEAR(st.rate_rad_s, rate, 1e-12);
-  EXPECT_NEAR(st.angle_rad, s.stage.world_microsteps(t) * kM * kDegToRad, 1e-12);
+  EXPECT_NEAR(st.angle_rad, s.stage.world_microsteps(t) * kStageDegPerMicrostep * kDegToRad, 1e-12);
   EXPECT_TRUE(std::isinf(s.stage.motion_end_s()));
   // A simulated IMU's world senses the same motion.
   sim::TurntableWorld world(sim::WorldConfig{}, s.stage);
