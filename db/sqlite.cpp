@@ -27,6 +27,27 @@ std::string error_text(sqlite3* handle, int rc) {
   return sqlite3_errstr(rc);
 }
 
+// A read-only URI for `path` that tells SQLite the file cannot change (immutable=1): no -shm or
+// -wal file is created or read, so a database in a read-only directory or mount can be read.
+std::string immutable_uri(const std::filesystem::path& path) {
+  std::string uri = "file:";
+  for (const char c : path.string()) {
+    if (c == '%' || c == '?' || c == '#') {
+      uri += fmt::format("%{:02X}", static_cast<unsigned char>(c));
+    } else {
+      uri += c;
+    }
+  }
+  return uri + "?mode=ro&immutable=1";
+}
+
+// Whether a write-ahead log beside the database holds pages that an immutable open would miss.
+bool wal_has_pages(const std::filesystem::path& path) {
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(path.string() + "-wal", ec);
+  return !ec && size > 0;
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
@@ -40,8 +61,36 @@ Database Database::open(const std::filesystem::path& path, const OpenOptions& op
     flags |= SQLITE_OPEN_READWRITE;
     if (options.create) flags |= SQLITE_OPEN_CREATE;
   }
+  Database db = open_configured(path, path.string(), flags, options);
+  if (options.read_only && !db.readable()) {
+    // A WAL database needs its -shm file even to be read; in a read-only directory or mount
+    // SQLite cannot create it. Without WAL pages to miss, the file is read as immutable instead.
+    if (wal_has_pages(path)) {
+      throw DbError(fmt::format("{}: cannot be read where it is (a read-only directory?) and its "
+                                "write-ahead log {}-wal holds pages; open it once where it can be "
+                                "written (any rig command that writes) to fold the log in",
+                                path.string(), path.string()),
+                    SQLITE_CANTOPEN);
+    }
+    db = open_configured(path, immutable_uri(path), flags | SQLITE_OPEN_URI, options);
+  }
+  return db;
+}
+
+bool Database::readable() {
+  try {
+    Statement st(*this, "SELECT count(*) FROM sqlite_schema");
+    st.step();
+    return true;
+  } catch (const DbError&) {
+    return false;
+  }
+}
+
+Database Database::open_configured(const std::filesystem::path& path, const std::string& name,
+                                   int flags, const OpenOptions& options) {
   sqlite3* handle = nullptr;
-  const int rc = sqlite3_open_v2(path.c_str(), &handle, flags, nullptr);
+  const int rc = sqlite3_open_v2(name.c_str(), &handle, flags, nullptr);
   if (rc != SQLITE_OK) {
     const std::string message = error_text(handle, rc);
     sqlite3_close_v2(handle);  // sqlite3_open_v2 allocates a handle even on failure

@@ -80,6 +80,11 @@ class Database {
 
  private:
   Database(sqlite3* handle, std::filesystem::path path) : handle_(handle), path_(std::move(path)) {}
+  /// sqlite3_open_v2 on `name` (the path or a URI) and the connection settings.
+  static Database open_configured(const std::filesystem::path& path, const std::string& name,
+                                  int flags, const OpenOptions& options);
+  /// Whether the schema can be read (a read-only WAL database without its -shm cannot).
+  bool readable();
 
   sqlite3* handle_ = nullptr;
   std::filesystem::path path_;

@@ -26,6 +26,15 @@ std::size_t edit_distance(std::string_view a, std::string_view b) {
 std::optional<std::string_view> closest_match(std::string_view word,
                                               std::span<const std::string_view> candidates) {
   if (word.empty()) return std::nullopt;
+  // A key cut short at a word boundary ("rate" for "rate_dps") is meant, even when another key is
+  // fewer edits away ("name").
+  if (word.size() >= 3) {
+    for (std::string_view c : candidates) {
+      if (c.size() > word.size() && c.substr(0, word.size()) == word && c[word.size()] == '_') {
+        return c;
+      }
+    }
+  }
   const std::size_t limit = std::max<std::size_t>(2, word.size() / 3);
   std::optional<std::string_view> best;
   std::size_t best_distance = limit + 1;

@@ -1,24 +1,19 @@
 #include "sequences/toml_reader.hpp"
 
-#include <fstream>
-#include <sstream>
 #include <utility>
 #include <vector>
 
 #include "sequences/suggest.hpp"
+#include "sequences/toml_limits.hpp"
 
 namespace imurig::seq {
 
 std::string read_text_file(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ParseError(path.string(), {}, "cannot open the file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) throw ParseError(path.string(), {}, "cannot read the file");
-  return std::move(text).str();
+  return read_toml_file(path);  // regular files only, at most kMaxTomlFileBytes
 }
 
 toml::table parse_toml(std::string_view text, const std::string& file) {
+  check_toml_limits(text, file);  // before toml++: its recursion has no depth limit of its own
   try {
     return toml::parse(text, std::string_view(file));
   } catch (const toml::parse_error& e) {

@@ -24,10 +24,12 @@
 
 namespace imurig::seq {
 
-/// Reads `path` whole; throws ParseError (no line) naming the path when it cannot be read.
+/// Reads `path` whole (toml_limits.hpp: a regular file of at most kMaxTomlFileBytes); throws
+/// ParseError (no line) naming the path when it cannot be read or breaks a limit.
 std::string read_text_file(const std::filesystem::path& path);
 
-/// toml::parse with its parse_error turned into a ParseError at the error's line and column.
+/// toml::parse with its parse_error turned into a ParseError at the error's line and column;
+/// the size and nesting limits (toml_limits.hpp) are checked first.
 toml::table parse_toml(std::string_view text, const std::string& file);
 
 class TomlReader {

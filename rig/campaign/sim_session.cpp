@@ -1,20 +1,38 @@
 #include "rig/campaign/sim_session.hpp"
 
+#include <cmath>
 #include <stdexcept>
 
+#include <fmt/format.h>
+
+#include "rig/sim/module/sd_card_dir.hpp"
+
 namespace imurig::campaign {
+
+void check_sim_time_scale(double time_scale, std::string_view what) {
+  if (time_scale == 0.0) return;  // virtual time
+  if (!std::isfinite(time_scale) || time_scale < kMinTimeScale || time_scale > kMaxTimeScale) {
+    throw std::invalid_argument(fmt::format(
+        "{} {}: a time scale must be 0 (virtual time) or a finite number from {:g} to {:g}", what,
+        time_scale, kMinTimeScale, kMaxTimeScale));
+  }
+}
 
 SimSession::SimSession(SimSessionConfig config) : config_(std::move(config)) {
   if (config_.storage_dir.empty()) {
     throw std::invalid_argument(
         "SimSessionConfig.storage_dir: the simulated SD card needs a place");
   }
+  check_sim_time_scale(config_.time_scale, "SimSessionConfig.time_scale");
+  // A fresh card for the campaign, but only in a directory that is a card (or can become one):
+  // the card's own files are removed, nothing else (sd_card_dir.hpp, docs/robustness.md).
+  sim::claim_sd_card_dir(config_.storage_dir, config_.storage_option);
+  sim::clear_sd_card(config_.storage_dir);
   if (config_.time_scale > 0.0) {
     rig::set_time_mode(rig::TimeMode::kScaledWall, config_.time_scale);
   } else {
     rig::set_time_mode(rig::TimeMode::kVirtual);
   }
-  std::filesystem::remove_all(config_.storage_dir);
   loop_ = std::make_unique<rig::EventLoop>();
   sim::SimRigConfig rc;
   rc.sim = sim::make_sim_config(config_.profile);

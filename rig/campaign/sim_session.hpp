@@ -7,6 +7,8 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <string>
+#include <string_view>
 #include <vector>
 
 #include "rig/campaign/campaign_engine.hpp"
@@ -21,9 +23,21 @@ struct SimSessionConfig {
   double module_clock_ppm = 0.0;
   bool host_jitter = false;  // 1 ms + up to 3 ms on the stage line, 0.5 + 2 ms on the module's
   std::vector<SimFault> faults;
-  double time_scale = 0.0;            // 0: virtual time; > 0: scaled wall time
-  std::filesystem::path storage_dir;  // the simulated SD card; emptied first
+  double time_scale = 0.0;  // 0: virtual time; else scaled wall time, kMinTimeScale..kMaxTimeScale
+  /// The simulated SD card (rig/sim/module/sd_card_dir.hpp: new, empty, marked, or only card
+  /// files); its card files are removed first, nothing else in it is touched.
+  std::filesystem::path storage_dir;
+  std::string storage_option = "--sd-dir";  // names storage_dir in errors
 };
+
+/// The scaled-wall-time range a simulated campaign accepts (besides 0, virtual time): slower
+/// than a tenth of real time a campaign takes days, faster than 1000 the host cannot keep up.
+inline constexpr double kMinTimeScale = 0.1;
+inline constexpr double kMaxTimeScale = 1000.0;
+
+/// Throws std::invalid_argument naming `what` and the accepted range unless `time_scale` is 0 or
+/// finite in [kMinTimeScale, kMaxTimeScale].
+void check_sim_time_scale(double time_scale, std::string_view what);
 
 class SimSession {
  public:

@@ -12,8 +12,10 @@
 #include "estimators/allan_identification.hpp"
 #include "rig/analysis/allan_report.hpp"
 #include "rig/cli/commands.hpp"
+#include "rig/cli/option_checks.hpp"
 #include "rig/io/gnuplot.hpp"
 #include "rig/io/noise_model_io.hpp"
+#include "rig/io/owned_dir.hpp"
 #include "rig/io/recording_csv.hpp"
 #include "rig/io/result_table.hpp"
 
@@ -110,9 +112,7 @@ void run_allan(const AllanCliOptions& o) {
 
   if (!o.out.empty()) {
     const fs::path dir = o.out;
-    std::error_code ec;
-    fs::create_directories(dir, ec);
-    if (ec) throw std::runtime_error(o.out + ": cannot create directory: " + ec.message());
+    io::claim_output_dir(dir, "--out");  // new, empty, or rig's own output before
     io::write_kalibr_yaml(dir / "imu.yaml", result.model);
     io::write_noise_json(dir / "noise.json", result.model);
     for (const analysis::TriadAnalysis& t : result.triads) {
@@ -186,6 +186,7 @@ void add_allan_command(CLI::App& app) {
   cmd->add_option("--out", options->out,
                   "Directory for imu.yaml (Kalibr), noise.json, allan_<sensor>.csv and plots");
   cmd->add_option("--points-per-decade", options->points_per_decade, "Log grid density of tau")
+      ->check(count_in(1, 1000))
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
   cmd->add_flag("--octave", options->octave, "Octave grid of tau (1, 2, 4, ... samples)");
@@ -194,6 +195,7 @@ void add_allan_command(CLI::App& app) {
                   "(repeatable; default: where the term dominates)");
   cmd->add_flag("!--no-plots", options->plots, "Do not render the PNG/SVG plots with gnuplot");
   cmd->add_option("--threads", options->threads, "Worker threads (0: one per core)")
+      ->check(count_in(0, 1024))
       ->capture_default_str();
   cmd->add_option("--format", options->format, "Output format")
       ->check(CLI::IsMember({"table", "csv", "json"}))

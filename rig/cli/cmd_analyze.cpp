@@ -13,6 +13,7 @@
 #include "rig/analysis/run_estimators.hpp"
 #include "rig/analysis/stored_run.hpp"
 #include "rig/cli/commands.hpp"
+#include "rig/cli/option_checks.hpp"
 #include "rig/io/result_table.hpp"
 
 namespace imurig::cli {
@@ -123,6 +124,7 @@ void add_analyze_command(CLI::App& app) {
   cmd->add_flag("--store-estimates", options->store_estimates,
                 "Also store every analysis's per-sample estimates (64 B per sample)");
   cmd->add_option("--threads", options->threads, "Estimator threads (0: one per core)")
+      ->check(count_in(0, 1024))
       ->capture_default_str();
   cmd->callback([options] { run_analyze(*options); });
 }

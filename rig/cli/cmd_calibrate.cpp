@@ -22,7 +22,9 @@
 #include "estimators/mag_calibration.hpp"
 #include "estimators/replay.hpp"
 #include "rig/cli/commands.hpp"
+#include "rig/cli/option_checks.hpp"
 #include "rig/io/gnuplot.hpp"
+#include "rig/io/owned_dir.hpp"
 #include "rig/io/recording_csv.hpp"
 #include "rig/io/result_table.hpp"
 
@@ -360,7 +362,7 @@ void run_mag(const MagOptions& o) {
   json result = mag_json(o, primary, flipped_ptr, cal);
   if (!o.out.empty()) {
     const fs::path dir = o.out;
-    fs::create_directories(dir);
+    io::claim_output_dir(dir, "--out");  // new, empty, or rig's own output before
     json files{{"result", (dir / "mag_calibration.json").string()}};
     if (cal.ok() && o.plots) {
       const io::PlotFiles plot = io::render_plot(mag_plot(primary.samples, cal), dir / "mag_xy");
@@ -470,7 +472,7 @@ void run_bias(const BiasOptions& o) {
   const est::BiasCalibration cal = est::calibrate_bias(rec, options);
   const json result = bias_json(o, cal);
   if (!o.out.empty()) {
-    fs::create_directories(o.out);
+    io::claim_output_dir(o.out, "--out");
     write_json_file(fs::path(o.out) / "bias_calibration.json", result);
   }
   if (format == io::OutputFormat::kJson) {
@@ -507,18 +509,22 @@ void add_calibrate_command(CLI::App& app) {
       ->check(CLI::IsMember({"circle", "ellipse", "ellipsoid"}))
       ->capture_default_str();
   m->add_option("--expected-horizontal-ut", mag->expected_horizontal_uT,
-                "Expected horizontal field, µT: gates the circle/ellipse radius");
+                "Expected horizontal field, µT: gates the circle/ellipse radius")
+      ->check(finite_in(0.0, 1e4));
   m->add_option("--expected-total-ut", mag->expected_total_uT,
-                "Expected total field |B|, µT: gates the ellipsoid radius");
+                "Expected total field |B|, µT: gates the ellipsoid radius")
+      ->check(finite_in(0.0, 1e4));
   m->add_option("--samples", mag->samples,
                 "Magnetometer samples to fit: motion (while the gyro says the table turns) or all")
       ->check(CLI::IsMember({"motion", "all"}))
       ->capture_default_str();
   m->add_option("--motion-threshold", mag->motion_threshold_dps,
                 "Rotation rate that counts as motion, °/s")
+      ->check(finite_in(0.0, 1e4))
       ->capture_default_str();
   m->add_option("--min-arc-deg", mag->min_arc_deg,
-                "Override the covered-arc gate, degrees (default 180 circle, 270 ellipse)");
+                "Override the covered-arc gate, degrees (default 180 circle, 270 ellipse)")
+      ->check(finite_in(0.0, 360.0));
   m->add_option("--out", mag->out,
                 "Directory for mag_calibration.json and the x-y plot mag_xy.{png,svg}");
   m->add_option("--write-calibrated", mag->write_calibrated,
@@ -540,10 +546,12 @@ void add_calibrate_command(CLI::App& app) {
       ->check(CLI::IsMember({"first60", "auto"}))
       ->capture_default_str();
   b->add_option("--window-s", bias->window_s, "Length of the first window, s")
+      ->check(finite_in(1e-3, 1e7))
       ->capture_default_str();
   b->add_option("--acc-rest", bias->acc_rest,
                 "Specific force at rest for the mounting, sensor frame, m/s² (chip up: 0,0,9.81; "
                 "0,0,0: no assumption, only |mean| − g is reported)")
+      ->check(finite_in(-1e3, 1e3))
       ->delimiter(',')
       ->expected(3);
   b->add_option("--out", bias->out, "Directory for bias_calibration.json");

@@ -17,6 +17,7 @@
 #include "rig/analysis/hard_iron.hpp"
 #include "rig/analysis/run_estimators.hpp"
 #include "rig/cli/commands.hpp"
+#include "rig/cli/option_checks.hpp"
 #include "rig/io/float_format.hpp"
 #include "rig/io/noise_model_io.hpp"
 #include "rig/io/recording_csv.hpp"
@@ -60,6 +61,18 @@ est::ParamOverrides noise_overrides(const est::NoiseModel& model, const std::str
   }
   out.emplace_back("acc_sigma", io::format_shortest(f.acc_sigma));
   return out;
+}
+
+// Runs `f`; an error that does not name `input` yet is rethrown as "<input>: <message>".
+template <class F>
+auto naming_input(const std::string& input, F f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const std::exception& e) {
+    const std::string what = e.what();
+    if (what.rfind(input, 0) == 0) throw;
+    throw std::runtime_error(input + ": " + what);
+  }
 }
 
 void run_estimate(const EstimateOptions& o) {
@@ -119,14 +132,16 @@ void run_estimate(const EstimateOptions& o) {
     }
   }
 
-  if (!o.b0.empty()) {
-    setup.b0_world_uT = Vec3(o.b0[0], o.b0[1], o.b0[2]);
-  } else if (recording.has_magnetometer()) {
-    setup.b0_world_uT = est::reference_field_from_rest(recording, window_s);
-  }
-
-  const analysis::EstimatorRun run = analysis::run_estimator(
-      recording, o.estimator, analysis::parse_init_mode(o.init), setup, window_s);
+  // The initialisation's errors (q-method weights, a zero mean vector) name the input file.
+  const analysis::EstimatorRun run = naming_input(o.input, [&] {
+    if (!o.b0.empty()) {
+      setup.b0_world_uT = Vec3(o.b0[0], o.b0[1], o.b0[2]);
+    } else if (recording.has_magnetometer()) {
+      setup.b0_world_uT = est::reference_field_from_rest(recording, window_s);
+    }
+    return analysis::run_estimator(recording, o.estimator, analysis::parse_init_mode(o.init), setup,
+                                   window_s);
+  });
   io::write_estimates_csv(o.output, run.estimates,
                           o.output_frame == "enu" ? io::OutputFrame::kEnu : io::OutputFrame::kNed);
 
@@ -172,6 +187,7 @@ void add_estimate_command(CLI::App& app) {
       ->required();
   cmd->add_option("--param", options->params, "Parameter override key=value (repeatable)");
   cmd->add_option("--b0", options->b0, "Reference field N,E,D in µT (default: from the rest phase)")
+      ->check(finite_in(-1e4, 1e4))
       ->delimiter(',')
       ->expected(3);
   cmd->add_option("--output-frame", options->output_frame, "World frame of the output quaternions")
@@ -182,6 +198,7 @@ void add_estimate_command(CLI::App& app) {
       ->check(CLI::IsMember({"paper", "aligned"}))
       ->capture_default_str();
   cmd->add_option("--init-window", options->init_window_s, "Rest window for initialisation, s")
+      ->check(finite_in(1e-3, 1e7))
       ->capture_default_str();
   cmd->add_option("--hard-iron", options->hard_iron,
                   "Remove the magnetometer hard iron (x-y circle)")
@@ -189,6 +206,7 @@ void add_estimate_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--motion-threshold", options->motion_threshold_dps,
                   "Rotation rate that counts as motion, °/s")
+      ->check(finite_in(0.0, 1e4))
       ->capture_default_str();
   cmd->add_option("--format", options->format, "Summary format")
       ->check(CLI::IsMember({"table", "csv", "json"}))

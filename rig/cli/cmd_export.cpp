@@ -14,6 +14,7 @@
 #include "db/store.hpp"
 #include "rig/analysis/stored_run.hpp"
 #include "rig/cli/commands.hpp"
+#include "rig/cli/query_options.hpp"
 #include "rig/exchange/campaign_export.hpp"
 #include "rig/exchange/export_files.hpp"
 #include "rig/exchange/noise_export.hpp"
@@ -41,7 +42,7 @@ void require_db(const std::string& path) {
 
 void run_export_run(const ExportOptions& o) {
   require_db(o.db);
-  db::Store store(o.db);
+  db::Store store = open_results_database(o.db);  // read-only
   const db::RunRecord run = analysis::resolve_run(store, o.target);
   exchange::prepare_output_dir(o.out, o.force);
   exchange::RunExportOptions options;
@@ -57,7 +58,7 @@ void run_export_run(const ExportOptions& o) {
 
 void run_export_campaign(const ExportOptions& o) {
   require_db(o.db);
-  db::Store store(o.db);
+  db::Store store = open_results_database(o.db);  // read-only
   const db::CampaignRecord c = exchange::resolve_campaign(store, o.target);
   exchange::prepare_output_dir(o.out, o.force);
   const nlohmann::json manifest = exchange::export_campaign(store, c, o.out);
@@ -71,7 +72,7 @@ void run_export_noise(const ExportOptions& o) {
   if (o.kalibr.empty() && o.json.empty()) {
     throw std::invalid_argument("export noise: give --kalibr FILE and/or --json FILE");
   }
-  db::Store store(o.db);
+  db::Store store = open_results_database(o.db);  // read-only
   const db::RunRecord run = analysis::resolve_run(store, o.target);
   const est::NoiseModel model = exchange::stored_noise_model(store, run);
   if (!o.kalibr.empty()) {
@@ -95,7 +96,9 @@ void add_export_command(CLI::App& app) {
       ->required();
   r->add_option("--db", run->db, "Results database")->capture_default_str();
   r->add_option("--out", run->out, "Output directory (created; must be empty)")->required();
-  r->add_flag("--force", run->force, "Write into a non-empty directory (same names overwritten)");
+  r->add_flag(
+      "--force", run->force,
+      "Write into a non-empty directory (an earlier export's files replaced, nothing else)");
   r->add_flag("--recompute-estimates", run->recompute_estimates,
               "Re-run every estimator (default options) and write its per-sample estimates");
   r->callback([run] { run_export_run(*run); });
@@ -106,7 +109,9 @@ void add_export_command(CLI::App& app) {
   c->add_option("CAMPAIGN", camp->target, "Campaign id, name, uuid prefix or 'last'")->required();
   c->add_option("--db", camp->db, "Results database")->capture_default_str();
   c->add_option("--out", camp->out, "Output directory (created; must be empty)")->required();
-  c->add_flag("--force", camp->force, "Write into a non-empty directory (same names overwritten)");
+  c->add_flag(
+      "--force", camp->force,
+      "Write into a non-empty directory (an earlier export's files replaced, nothing else)");
   c->callback([camp] { run_export_campaign(*camp); });
 
   auto noise = std::make_shared<ExportOptions>();

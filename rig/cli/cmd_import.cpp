@@ -11,6 +11,7 @@
 #include "db/store.hpp"
 #include "rig/analysis/stored_run.hpp"
 #include "rig/cli/commands.hpp"
+#include "rig/cli/option_checks.hpp"
 #include "rig/exchange/run_import.hpp"
 
 namespace imurig::cli {
@@ -25,6 +26,7 @@ struct ImportCliOptions {
   double rate_dps = 0.0;
   std::string truth;
   bool analyze = false;
+  bool accept_damaged = false;
 };
 
 void run_import(const ImportCliOptions& o) {
@@ -36,18 +38,23 @@ void run_import(const ImportCliOptions& o) {
   options.rate_dps = o.rate_dps;
   if (!o.truth.empty()) options.truth = o.truth;
   options.program_version = std::string(analysis::kPipelineProgramVersion);
+  options.accept_damaged = o.accept_damaged;
   if (o.analyze && options.kind == db::RunKind::kRotation && !options.truth) {
     throw std::invalid_argument(
         "--analyze: a rotation run needs --truth truth.csv for its metrics");
   }
   // Read and check first: a refused import leaves no trace, not even a new empty database.
   const exchange::PreparedImport prepared = exchange::prepare_import(options);
+  refuse_non_database(o.db);
   db::Store store(o.db);
   const exchange::ImportResult r = exchange::store_import(store, options, prepared);
   std::cout << "run " << r.run.run_number << " " << r.run.uuid << "\n";
   std::cerr << analysis::describe_run(r.run) << ": imported " << o.file << " (" << r.gyro_samples
             << " gyro samples" << (r.truth ? ", truth stored" : ", no truth") << ") into "
             << (r.new_campaign ? "new " : "") << "campaign " << r.campaign << "\n";
+  if (prepared.damaged) {
+    std::cerr << "  flagged: damaged recording (" << *prepared.damaged << ")\n";
+  }
   if (!o.analyze) {
     if (options.kind == db::RunKind::kRotation && !r.truth) {
       std::cerr << "  status recorded; its metrics need a truth (import again with --truth)\n";
@@ -76,10 +83,14 @@ void add_import_command(CLI::App& app) {
   cmd->add_option("--kind", o->kind, "Run kind")
       ->check(CLI::IsMember({"rotation", "static"}))
       ->capture_default_str();
-  cmd->add_option("--rate", o->rate_dps, "Main table rate, deg/s (informational)")
+  cmd->add_option("--rate", o->rate_dps, "Main table rate, deg/s (informational; 0 to 10000)")
+      ->check(finite_in(0.0, 10000.0))
       ->capture_default_str();
   cmd->add_option("--truth", o->truth, "Truth CSV (the exported truth.csv layout)");
   cmd->add_flag("--analyze", o->analyze, "Analyse the run right away (and mark it complete)");
+  cmd->add_flag("--accept-damaged", o->accept_damaged,
+                "Store a .bin that does not decode complete (truncated, bad blocks, garbage after "
+                "its end); the run is flagged as damaged");
   cmd->callback([o] { run_import(*o); });
 }
 

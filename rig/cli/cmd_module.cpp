@@ -15,9 +15,11 @@
 #include <utility>
 
 #include "rig/cli/commands.hpp"
+#include "rig/cli/option_checks.hpp"
 #include "rig/devices/module/download.hpp"
 #include "rig/devices/module/module_client.hpp"
 #include "rig/devices/module/module_port_policy.hpp"
+#include "rig/sim/module/sd_card_dir.hpp"
 #include "rig/sim/module/simulated_module.hpp"
 #include "rig/transport/connection_string.hpp"
 #include "rig/transport/memory_pipe.hpp"
@@ -60,9 +62,10 @@ ModuleSession open_session(const ModuleOptions& options) {
     s.loop = std::make_unique<EventLoop>();
     s.pipe = std::make_unique<MemoryPipe>(*s.loop, PipeConfig{});
     sim::SimulatedModuleConfig config;
-    config.storage_dir = options.sim_dir.empty()
-                             ? std::filesystem::temp_directory_path() / "imurig-sim-module"
-                             : std::filesystem::path(options.sim_dir);
+    config.storage_dir = options.sim_dir.empty() ? sim::default_sd_card_dir("imurig-sim-module")
+                                                 : std::filesystem::path(options.sim_dir);
+    sim::claim_sd_card_dir(config.storage_dir,
+                           options.sim_dir.empty() ? "the default sim: card" : "--sim-dir");
     if (auto seed = sim_target->option("seed")) config.seed = std::stoull(*seed);
     s.simulated = std::make_unique<sim::SimulatedModule>(*s.loop, s.pipe->device_end(), config);
     s.simulated->start();
@@ -281,6 +284,7 @@ void add_module_command(CLI::App& app) {
   auto* record = cmd->add_subcommand("record", "start a recording");
   record->add_option("name", options->name, "recording name")->required();
   record->add_option("--duration", options->duration_s, "seconds (0: until `stop`)")
+      ->check(finite_in(0.0, 604800.0))
       ->check(CLI::Range(0.0, 86400.0 * 7));
   record->callback([options] { run_record(*options); });
   cmd->add_subcommand("stop", "stop the running recording")->callback([options] {
@@ -298,6 +302,7 @@ void add_module_command(CLI::App& app) {
   del->callback([options] { run_delete(*options); });
   auto* stream = cmd->add_subcommand("stream", "stream live samples: is the sensor alive?");
   stream->add_option("--seconds", options->stream_seconds, "how long")
+      ->check(finite_in(0.1, 3600.0))
       ->check(CLI::Range(0.1, 3600.0));
   stream->callback([options] { run_stream(*options); });
 }

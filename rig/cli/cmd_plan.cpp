@@ -101,6 +101,14 @@ std::string policy_summary(const seq::FailurePolicy& p) {
                      p.retries == 1 ? "" : "s", seq::to_string(p.when_exhausted));
 }
 
+// Errors go to stderr (the plan itself to stdout), so a script that pipes the plan still shows
+// why the file was refused; warnings stay in the plan's checks.
+void print_errors(const Plan& plan, std::ostream& err) {
+  for (const seq::Finding& f : plan.report.findings) {
+    if (f.severity == seq::Severity::kError) err << seq::to_string(f) << '\n';
+  }
+}
+
 void print_table(const Plan& plan, std::ostream& out) {
   if (plan.campaign) {
     const seq::Campaign& c = *plan.campaign;
@@ -164,7 +172,10 @@ void print_table(const Plan& plan, std::ostream& out) {
   }
   out << "Checks:\n";
   if (plan.report.findings.empty()) out << "  none: every check passed\n";
-  for (const seq::Finding& f : plan.report.findings) out << "  " << seq::to_string(f) << '\n';
+  for (const seq::Finding& f : plan.report.findings) {
+    if (f.severity != seq::Severity::kError) out << "  " << seq::to_string(f) << '\n';
+  }
+  if (plan.report.errors() > 0) out << "  errors: on stderr\n";
   if (plan.timeline) {
     out << fmt::format(
         "\nETA {} ({:.1f} s of recording, {} run{}, {:.1f} MB; setup, download and analysis "
@@ -252,6 +263,7 @@ void run_plan(const PlanOptions& o) {
     print_table(plan, std::cout);
   }
   std::cout.flush();
+  print_errors(plan, std::cerr);
   // CLI11 turns a RuntimeError into the process's exit code without printing anything more.
   if (!plan.report.ok()) throw CLI::RuntimeError(1);
 }

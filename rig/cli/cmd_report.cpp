@@ -15,6 +15,9 @@
 #include "estimators/registry.hpp"
 #include "rig/analysis/stored_run.hpp"
 #include "rig/cli/commands.hpp"
+#include "rig/cli/option_checks.hpp"
+#include "rig/cli/query_options.hpp"
+#include "rig/io/owned_dir.hpp"
 #include "rig/report/campaign_report.hpp"
 #include "rig/report/report_target.hpp"
 #include "rig/report/run_report.hpp"
@@ -43,8 +46,10 @@ void run_report(const ReportCliOptions& o) {
     if (!est::is_estimator_name(name)) est::make_estimator(name);  // throws naming the known set
     options.estimators.push_back(name);
   }
-  db::Store store(o.db);
+  db::Store store = open_results_database(o.db);  // read-only: a report never writes the database
   const report::ReportTarget target = report::resolve_report_target(store, o.target);
+  // A new or empty directory, or one rig wrote before: never files of someone else's.
+  io::claim_output_dir(o.out, "--out");
   report::ReportOutput out;
   std::string what;
   if (const auto* run = std::get_if<db::RunRecord>(&target)) {
@@ -71,7 +76,9 @@ void add_report_command(CLI::App& app) {
                   "that no run matches)")
       ->required();
   cmd->add_option("--db", options->db, "Results database")->capture_default_str();
-  cmd->add_option("--out", options->out, "Output directory (index.html and figures)")->required();
+  cmd->add_option("--out", options->out,
+                  "Output directory (index.html and figures): new, empty, or an earlier report's")
+      ->required();
   cmd->add_option("--format", options->format, "Image format the page shows (both are written)")
       ->check(CLI::IsMember({"png", "svg"}))
       ->capture_default_str();
@@ -80,6 +87,7 @@ void add_report_command(CLI::App& app) {
       ->delimiter(',');
   cmd->add_option("--threads", options->threads,
                   "Workers for recomputed estimates and figure rendering (0: one per core)")
+      ->check(count_in(0, 1024))
       ->capture_default_str();
   cmd->callback([options] { run_report(*options); });
 }

@@ -9,6 +9,7 @@
 
 #include <csignal>
 #include <filesystem>
+
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -23,6 +24,8 @@
 #include "rig/campaign/engine_subscribers.hpp"
 #include "rig/campaign/sim_session.hpp"
 #include "rig/cli/commands.hpp"
+#include "rig/cli/option_checks.hpp"
+#include "rig/cli/query_options.hpp"
 #include "rig/devices/module/module_port_policy.hpp"
 #include "rig/devices/turntable/zaber_driver.hpp"
 #include "rig/transport/connection_string.hpp"
@@ -31,6 +34,7 @@
 #include "sequences/rig_config.hpp"
 #include "sequences/sequence_parser.hpp"
 #include "sequences/timeline.hpp"
+#include "sequences/toml_reader.hpp"
 
 namespace imurig::cli {
 namespace {
@@ -92,6 +96,8 @@ std::unique_ptr<Rig> open_rig(const RigOptions& o, const std::filesystem::path& 
     sc.time_scale = o.time_scale;
     sc.storage_dir = o.sd_dir.empty() ? std::filesystem::path(db_path.string() + ".sim-sd")
                                       : std::filesystem::path(o.sd_dir);
+    sc.storage_option =
+        o.sd_dir.empty() ? "the simulated SD card (--db path + .sim-sd)" : "--sd-dir";
     r->sim = std::make_unique<campaign::SimSession>(sc);
     r->config = r->sim->engine_config();
     return r;
@@ -164,11 +170,24 @@ void attach(campaign::CampaignEngine& engine, const RunOptions& o,
   std::signal(SIGINT, on_sigint);
 }
 
+// A fault names a campaign run number: one the campaign does not have would never fire.
+void check_fault_runs(const RigOptions& r, std::size_t runs, const std::string& campaign_name) {
+  for (const campaign::SimFault& f : campaign::parse_sim_faults(r.faults)) {
+    if (static_cast<std::size_t>(f.run) > runs) {
+      throw std::invalid_argument(
+          fmt::format("--faults {}: names run {}, but campaign {} has {} run{} (1 to {})", r.faults,
+                      f.run, campaign, runs, runs == 1 ? "" : "s", runs));
+    }
+  }
+}
+
 void run_campaign(const RunOptions& o) {
+  refuse_non_database(o.db);
   const auto path = seq::resolve_campaign_path(o.file);
-  const seq::Campaign campaign = seq::parse_campaign_file(path);
-  std::ifstream in(path);
-  const std::string text((std::istreambuf_iterator<char>(in)), {});
+  // Read once (a regular file of bounded size, sequences/toml_limits.hpp), parse that text.
+  const std::string text = seq::read_text_file(path);
+  const seq::Campaign campaign = seq::parse_campaign_string(text, path.string());
+  check_fault_runs(o.rig, campaign.runs.size(), path.string());
   auto rig = open_rig(o.rig, o.db);
   rig->config.analysis.pipeline.threads = o.threads;
   db::Store store(o.db);
@@ -196,8 +215,12 @@ db::CampaignRecord find_campaign(db::Store& store, const std::string& spec) {
 
 void resume_campaign(const RunOptions& o) {
   if (!std::filesystem::exists(o.db)) throw std::runtime_error(o.db + ": no such database");
+  refuse_non_database(o.db);
   db::Store store(o.db);
   const db::CampaignRecord c = find_campaign(store, o.campaign);
+  std::int64_t slots = 0;
+  for (const auto& r : store.runs_of_campaign(c.id)) slots = std::max(slots, r.campaign_run_number);
+  check_fault_runs(o.rig, static_cast<std::size_t>(slots), c.name);
   auto rig = open_rig(o.rig, o.db);
   rig->config.analysis.pipeline.threads = o.threads;
   auto engine = rig->engine(store);
@@ -212,7 +235,7 @@ void resume_campaign(const RunOptions& o) {
 
 void show_status(const RunOptions& o) {
   if (!std::filesystem::exists(o.db)) throw std::runtime_error(o.db + ": no such database");
-  db::Store store(o.db);
+  db::Store store = open_results_database(o.db);  // read-only: status never writes
   const auto format = io::parse_output_format(o.format);
   io::ResultTable table({{"campaign"},
                          {"name"},
@@ -257,16 +280,21 @@ void add_rig_options(CLI::App* cmd, RigOptions& r) {
   cmd->add_option("--rig", r.rig_file,
                   "Rig configuration (rig.toml): ports of turntable and module");
   cmd->add_flag("--sim", r.sim, "Run on the simulated rig (virtual time unless --time-scale)");
-  cmd->add_option("--seed", r.seed, "Simulation seed (ids, noise, faults)")->capture_default_str();
+  cmd->add_option("--seed", r.seed, "Simulation seed (ids, noise, faults)")
+      ->check(seed_check())
+      ->capture_default_str();
   cmd->add_option(
       "--faults", r.faults,
       "Simulated faults: stall:N, link-loss:N, module-reset:N, disconnect:N (comma-separated)");
-  cmd->add_option("--time-scale", r.time_scale, "Scaled wall time (e.g. 10); 0: virtual time")
+  cmd->add_option("--time-scale", r.time_scale,
+                  "Scaled wall time, 0.1 to 1000 (e.g. 10); 0: virtual time")
+      ->check(time_scale_check(true))
       ->capture_default_str();
   cmd->add_option("--profile", r.profile, "Simulation profile")
       ->check(CLI::IsMember({"paper", "realistic"}))
       ->capture_default_str();
-  cmd->add_option("--clock-ppm", r.clock_ppm, "Simulated module clock error, ppm")
+  cmd->add_option("--clock-ppm", r.clock_ppm, "Simulated module clock error, ppm (-10000 to 10000)")
+      ->check(finite_in(-10000.0, 10000.0))
       ->capture_default_str();
   cmd->add_flag("--host-jitter", r.jitter, "Simulate host timing jitter on both serial lines");
   cmd->add_option("--sd-dir", r.sd_dir, "Directory of the simulated SD card (default: DB.sim-sd)");
@@ -287,7 +315,8 @@ void add_run_commands(CLI::App& app) {
       ->required();
   add_rig_options(run, o->rig);
   add_common(run, *o);
-  run->add_option("--threads", o->threads, "Analysis threads (0: one per core)");
+  run->add_option("--threads", o->threads, "Analysis threads (0: one per core)")
+      ->check(count_in(0, 1024));
   run->add_flag("--quiet", o->quiet, "No progress lines on stderr");
   run->callback([o] { run_campaign(*o); });
 
@@ -297,7 +326,8 @@ void add_run_commands(CLI::App& app) {
   resume->add_option("CAMPAIGN", r->campaign, "Campaign uuid prefix, or 'last' (default)");
   add_rig_options(resume, r->rig);
   add_common(resume, *r);
-  resume->add_option("--threads", r->threads, "Analysis threads (0: one per core)");
+  resume->add_option("--threads", r->threads, "Analysis threads (0: one per core)")
+      ->check(count_in(0, 1024));
   resume->add_flag("--quiet", r->quiet, "No progress lines on stderr");
   resume->callback([r] { resume_campaign(*r); });
 

@@ -28,9 +28,12 @@
 #include <fmt/format.h>
 #include <boost/asio/signal_set.hpp>
 
+#include "rig/campaign/sim_session.hpp"
 #include "rig/cli/commands.hpp"
+#include "rig/cli/option_checks.hpp"
 #include "rig/devices/turntable/zaber_driver.hpp"
 #include "rig/sim/line_noise_stream.hpp"
+#include "rig/sim/module/sd_card_dir.hpp"
 #include "rig/sim/module/simulated_module.hpp"
 #include "rig/sim/zaber_stage_sim.hpp"
 #include "rig/transport/event_loop.hpp"
@@ -57,7 +60,7 @@ struct SimOptions {
   double garble_rate = 0.0;
   double drop_byte_rate = 0.0;
   bool no_module = false;
-  std::string sd_dir;  // empty: <temp>/imurig-sim-sd
+  std::string sd_dir;  // empty: <temp>/imurig-sim-sd-<uid>
   double clock_ppm = 0.0;
 };
 
@@ -106,9 +109,8 @@ sim::ZaberStageConfig stage_config(const SimOptions& o) {
 }
 
 void run_sim(const SimOptions& o) {
-  if (!(o.time_scale > 0.0) || !std::isfinite(o.time_scale) || o.time_scale > 1000.0) {
-    throw std::invalid_argument("--time-scale must be in (0, 1000]");
-  }
+  if (o.time_scale == 0.0) throw std::invalid_argument("--time-scale: rig sim needs 0.1 to 1000");
+  campaign::check_sim_time_scale(o.time_scale, "--time-scale");
   if (!(o.duration_s >= 0.0)) throw std::invalid_argument("--duration must be >= 0");
   check_rate(o.garble_rate, "--garble-rate");
   check_rate(o.drop_byte_rate, "--drop-byte-rate");
@@ -134,8 +136,9 @@ void run_sim(const SimOptions& o) {
     mc.table = &stage;
     mc.seed = o.seed;
     mc.clock_ppm = o.clock_ppm;
-    sd_dir = o.sd_dir.empty() ? std::filesystem::temp_directory_path() / "imurig-sim-sd"
+    sd_dir = o.sd_dir.empty() ? sim::default_sd_card_dir("imurig-sim-sd")
                               : std::filesystem::path(o.sd_dir);
+    sim::claim_sd_card_dir(sd_dir, o.sd_dir.empty() ? "rig sim's default card" : "--sd-dir");
     mc.storage_dir = sd_dir;
     module = std::make_unique<sim::SimulatedModule>(
         loop,
@@ -188,44 +191,63 @@ void add_sim_command(CLI::App& app) {
       "sim",
       "Run a simulated rig (Zaber turntable and IMU module) on pseudo-terminals, on scaled wall "
       "time; prints the serial URLs to point drivers at");
-  cmd->add_option("--time-scale", o->time_scale, "Simulated seconds per wall second")
+  cmd->add_option("--time-scale", o->time_scale, "Simulated seconds per wall second (0.1 to 1000)")
+      ->check(time_scale_check(false))
       ->capture_default_str();
-  cmd->add_option("--seed", o->seed, "Seed of every fault's random source")->capture_default_str();
+  cmd->add_option("--seed", o->seed, "Seed of every fault's random source")
+      ->check(seed_check())
+      ->capture_default_str();
   cmd->add_option("--duration", o->duration_s,
                   "Stop after this many simulated seconds (0: run until SIGINT/SIGTERM)")
+      ->check(finite_in(0.0, 1e9))
       ->capture_default_str();
-  cmd->add_option("--device", o->device, "The stage's daisy-chain address")->capture_default_str();
+  cmd->add_option("--device", o->device, "The stage's daisy-chain address")
+      ->check(count_in(1, 99))
+      ->capture_default_str();
   cmd->add_option("--deg-per-microstep", o->deg_per_microstep, "The stage's resolution")
+      ->check(finite_in(1e-9, 360.0))
       ->capture_default_str();
   cmd->add_option("--maxspeed-dps", o->maxspeed_dps,
-                  "The stage's power-up maxspeed in °/s (default 360)");
+                  "The stage's power-up maxspeed in °/s (default 360)")
+      ->check(finite_in(1e-6, 1e5));
   cmd->add_option("--power-up-deg", o->power_up_deg, "Table angle at power-up")
+      ->check(finite_in(-1e6, 1e6))
       ->capture_default_str();
   cmd->add_flag("--wrap", o->wrap, "Report the position modulo one turn (cyclic stage)");
-  cmd->add_option("--stall-at-s", o->stall_at_s, "Stall (FS) at this simulated time, if moving");
+  cmd->add_option("--stall-at-s", o->stall_at_s, "Stall (FS) at this simulated time, if moving")
+      ->check(finite_in(0.0, 1e9));
   cmd->add_option("--stall-at-deg", o->stall_at_deg,
-                  "Stall (FS) when the position passes this angle (° from home)");
+                  "Stall (FS) when the position passes this angle (° from home)")
+      ->check(finite_in(-1e9, 1e9));
   cmd->add_option("--overheat", o->overheat, "Overheat (FD, WT) from START for DURATION s")
       ->delimiter(',')
-      ->expected(2);
+      ->expected(2)
+      ->check(finite_in(0.0, 1e9));
   cmd->add_option("--low-voltage", o->low_voltage,
                   "Supply voltage out of range (WV) from START for DURATION s")
       ->delimiter(',')
-      ->expected(2);
+      ->expected(2)
+      ->check(finite_in(0.0, 1e9));
   cmd->add_option("--drop-reply-rate", o->drop_reply_rate, "Probability of a missing reply")
+      ->check(finite_in(0.0, 1.0))
       ->capture_default_str();
   cmd->add_option("--bad-checksum-rate", o->bad_checksum_rate,
                   "Probability of a wrong :CC on a checksummed reply")
+      ->check(finite_in(0.0, 1.0))
       ->capture_default_str();
   cmd->add_option("--garble-rate", o->garble_rate, "Probability per byte of corruption")
+      ->check(finite_in(0.0, 1.0))
       ->capture_default_str();
   cmd->add_option("--drop-byte-rate", o->drop_byte_rate, "Probability per byte of losing it")
+      ->check(finite_in(0.0, 1.0))
       ->capture_default_str();
   cmd->add_flag("--no-module", o->no_module, "Simulate the turntable alone");
   cmd->add_option("--sd-dir", o->sd_dir,
-                  "The simulated module's SD card (a directory; default <temp>/imurig-sim-sd)");
+                  "The simulated module's SD card (a directory: new, empty, or a card rig made "
+                  "before; default <temp>/imurig-sim-sd-<uid>)");
   cmd->add_option("--clock-ppm", o->clock_ppm,
                   "The module's clock error against the rig clock, ppm")
+      ->check(finite_in(-10000.0, 10000.0))
       ->capture_default_str();
   cmd->callback([o] { run_sim(*o); });
 }

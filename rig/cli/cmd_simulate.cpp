@@ -14,6 +14,7 @@
 #include "estimators/registry.hpp"
 #include "rig/analysis/study.hpp"
 #include "rig/cli/commands.hpp"
+#include "rig/cli/option_checks.hpp"
 #include "rig/cli/samples_csv.hpp"
 #include "rig/cli/study_tables.hpp"
 #include "rig/io/noise_model_io.hpp"
@@ -164,8 +165,9 @@ CLI::App* add_static_subcommand(CLI::App& simulate) {
       "Write a simulated static record (sensor at rest; gyro, accelerometer, "
       "magnetometer) for `rig allan`");
   cmd->add_option("--hours", options->hours, "Record length, h (the paper's noise run: 7 h)")
+      ->check(finite_in(1e-6, 1000.0))
       ->capture_default_str();
-  cmd->add_option("--seed", options->seed, "Run seed")->capture_default_str();
+  cmd->add_option("--seed", options->seed, "Run seed")->check(seed_check())->capture_default_str();
   cmd->add_option("--profile", options->profile, "Simulation profile")
       ->check(CLI::IsMember({"paper", "realistic"}))
       ->capture_default_str();
@@ -190,9 +192,12 @@ void add_simulate_command(CLI::App& app) {
   cmd->add_option("--profile", options->profile, "Simulation profile")
       ->check(CLI::IsMember({"paper", "realistic"}))
       ->capture_default_str();
-  cmd->add_option("--seed", options->seeds, "Run seed (repeatable)")->capture_default_str();
+  cmd->add_option("--seed", options->seeds, "Run seed (repeatable)")
+      ->check(seed_check())
+      ->capture_default_str();
   cmd->add_option("--mag-delay-ms", options->mag_delay_ms,
-                  "Magnetometer internal delay in ms (overrides the profile)");
+                  "Magnetometer internal delay in ms (overrides the profile)")
+      ->check(finite_in(0.0, 1e4));
   cmd->add_option(
       "--estimator", options->estimators,
       "Estimator to run (repeatable; default all: dcf pcf eskf eskf-adaptive eskf-lever)");
@@ -218,6 +223,7 @@ void add_simulate_command(CLI::App& app) {
   cmd->add_option("--samples-csv", options->samples_csv,
                   "Directory for per-sample CSV files (truth, estimate, errors)");
   cmd->add_option("--threads", options->threads, "Worker threads (0: one per core)")
+      ->check(count_in(0, 1024))
       ->capture_default_str();
   cmd->add_option("--noise", options->noise,
                   "Sensor noise from a model: noise.json or Kalibr imu.yaml (from `rig allan`); "

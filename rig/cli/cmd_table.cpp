@@ -17,6 +17,7 @@
 #include <fmt/format.h>
 
 #include "rig/cli/commands.hpp"
+#include "rig/cli/option_checks.hpp"
 #include "rig/devices/turntable/turntable_config.hpp"
 #include "rig/devices/turntable/zaber_driver.hpp"
 #include "rig/sim/zaber_stage_sim.hpp"
@@ -293,28 +294,40 @@ void add_table_command(CLI::App& app) {
   cmd->add_option("--config", o->config_file,
                   "Rig configuration file (YAML, a 'turntable:' section); options named here "
                   "override it");
-  cmd->add_option("--device", o->device, "Daisy-chain address 1..99")->capture_default_str();
-  cmd->add_option("--axis", o->axis, "Axis number")->capture_default_str();
+  cmd->add_option("--device", o->device, "Daisy-chain address 1..99")
+      ->check(count_in(1, 99))
+      ->capture_default_str();
+  cmd->add_option("--axis", o->axis, "Axis number")->check(count_in(0, 9))->capture_default_str();
   cmd->add_option("--deg-per-microstep", o->deg_per_microstep,
                   "Stage resolution from its data sheet (X-RSW60: 0.000234375)")
+      ->check(finite_in(1e-9, 360.0))
       ->capture_default_str();
   cmd->add_option("--resolution", o->resolution,
                   "Microsteps per step that --deg-per-microstep refers to")
+      ->check(count_in(1, 256))
       ->capture_default_str();
   cmd->add_option("--cycle", o->cycle,
                   "Microsteps after which the device's position wraps (0: it does not)")
       ->capture_default_str();
-  cmd->add_option("--timeout-ms", o->timeout_ms, "Reply timeout")->capture_default_str();
+  cmd->add_option("--timeout-ms", o->timeout_ms, "Reply timeout")
+      ->check(count_in(10, 60000))
+      ->capture_default_str();
   cmd->add_option("--attempts", o->attempts, "Sends of an idempotent request")
+      ->check(count_in(1, 100))
       ->capture_default_str();
   cmd->add_flag("--no-checksums", o->no_checksums, "Do not use :CC checksums (not recommended)");
-  cmd->add_option("--accel", o->accel_dps2, "Set this acceleration (°/s²) before moving");
+  cmd->add_option("--accel", o->accel_dps2, "Set this acceleration (°/s²) before moving")
+      ->check(finite_in(1e-3, 1e5));
   cmd->add_option("--max-accel", o->max_accel_dps2, "Rig limit on the acceleration (°/s², 0: none)")
+      ->check(finite_in(0.0, 1e5))
       ->capture_default_str();
-  cmd->add_option("--poll-hz", o->poll_hz, "Read-back rate during motion")->capture_default_str();
+  cmd->add_option("--poll-hz", o->poll_hz, "Read-back rate during motion")
+      ->check(finite_in(0.1, 1000.0))
+      ->capture_default_str();
   cmd->add_option("--time-scale", o->time_scale,
                   "Rig seconds per wall second on a serial port: 1 at the bench, the simulator's "
                   "--time-scale against `rig sim`")
+      ->check(time_scale_check(false))
       ->capture_default_str();
   cmd->require_subcommand(1);
 
@@ -331,13 +344,20 @@ void add_table_command(CLI::App& app) {
   action("identify", "Identity, resolution, limits, warnings", Action::kIdentify);
   action("home", "Home the stage (sets the reference position, clears WR)", Action::kHome);
   CLI::App* rate = action("rate", "Rotate at a constant signed rate (move vel)", Action::kRate);
-  rate->add_option("DPS", o->rate_dps, "Rate in °/s, signed")->required();
+  rate->add_option("DPS", o->rate_dps, "Rate in °/s, signed")
+      ->check(finite_in(-1e5, 1e5))
+      ->required();
   rate->add_option("--duration", o->duration_s,
-                   "Run this long (s), polling, then stop; without it the stage keeps turning");
+                   "Run this long (s), polling, then stop; without it the stage keeps turning")
+      ->check(finite_in(0.0, 1e7));
   CLI::App* turn =
       action("turn", "Turn exactly REVS revolutions (move rel), polling until done", Action::kTurn);
-  turn->add_option("REVS", o->revolutions, "Revolutions, > 0")->required();
-  turn->add_option("--rate", o->rate_dps, "Rate in °/s; its sign gives the direction")->required();
+  turn->add_option("REVS", o->revolutions, "Revolutions, > 0")
+      ->check(finite_in(1e-9, 1e6))
+      ->required();
+  turn->add_option("--rate", o->rate_dps, "Rate in °/s; its sign gives the direction")
+      ->check(finite_in(-1e5, 1e5))
+      ->required();
   action("stop", "Decelerated stop", Action::kStop);
   action("estop", "Emergency stop", Action::kEstop);
   action("pos", "Position read-back with its host timestamp", Action::kPos);

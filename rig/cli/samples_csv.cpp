@@ -8,6 +8,7 @@
 #include "estimators/metrics.hpp"
 #include "estimators/quaternion.hpp"
 #include "rig/io/float_format.hpp"
+#include "rig/io/owned_dir.hpp"
 #include "rig/io/recording_csv.hpp"
 
 namespace imurig::cli {
@@ -21,7 +22,7 @@ void append(std::string& line, double v) {
 }  // namespace
 
 void write_samples_csv(const std::filesystem::path& dir, const analysis::StudyCase& c) {
-  std::filesystem::create_directories(dir);
+  io::claim_output_dir(dir, "--samples-csv");  // new, empty, or rig's own output before
   for (const analysis::EstimatorRun& run : c.estimator_runs) {
     const std::filesystem::path path =
         dir / ("s" + std::to_string(c.scenario.id) + "_seed" + std::to_string(c.seed) + "_" +

@@ -22,13 +22,19 @@ struct ExportedFile {
   std::optional<std::uint64_t> rows;  // CSV data rows
 };
 
-/// Creates `dir` (and parents). Throws std::runtime_error naming it when it exists and is not
-/// an empty directory, unless `force` (files of the same names are then overwritten; other files
-/// are left alone).
+/// The marker of an export directory: its first line "imurig export", then the name (relative,
+/// '/' separated) of every file rig export wrote there.
+inline constexpr std::string_view kExportMarker = ".imurig-export";
+
+/// Creates `dir` (and parents) and marks it (kExportMarker). Throws std::runtime_error naming it
+/// when it exists and is not an empty directory, unless `force`: then only files an earlier
+/// export wrote (listed in the marker) are replaced; any other file is never overwritten.
 void prepare_output_dir(const std::filesystem::path& dir, bool force);
 
-/// Writes `content` to dir/name (atomically, io::write_text_file) and describes it. `csv`: count
-/// data rows (non-blank lines that are not '#' comments, minus the header).
+/// Writes `content` to dir/name (atomically, io::write_text_file) and describes it. In a marked
+/// export directory (at or a few levels above dir) an existing file the export did not write is
+/// refused (std::runtime_error naming it) and the name is recorded in the marker before writing.
+/// `csv`: count data rows (non-blank lines that are not '#' comments, minus the header).
 ExportedFile write_export_file(const std::filesystem::path& dir, const std::string& name,
                                std::string_view content, bool csv);
 

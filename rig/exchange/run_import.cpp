@@ -61,6 +61,26 @@ db::DeviceIdentity header_devices(const fw::rec::RecordingHeader& h) {
   return d;
 }
 
+// A module file the decoder does not mark complete (truncated, a block that fails its CRC,
+// garbage after the final block, never closed) is refused unless the user accepts it.
+void refuse_damaged(const ImportOptions& o, const fw::rec::ReadReport& report) {
+  if (o.accept_damaged) return;
+  throw std::runtime_error(o.file.string() + ": the recording is damaged (" +
+                           module::describe(report) +
+                           "); nothing stored. Import it anyway with --accept-damaged: the run "
+                           "is then flagged as damaged wherever it is shown");
+}
+
+// One sample is no recording: no rate, no rest, no motion, nothing an estimator can start from.
+void require_samples(const ImportOptions& o, const ImuRecording& imu) {
+  if (imu.gyr.size() >= kMinImportGyroSamples && span_s(imu.gyr) > 0.0) return;
+  throw std::runtime_error(o.file.string() + ": " + std::to_string(imu.gyr.size()) +
+                           " gyro sample" + (imu.gyr.size() == 1 ? "" : "s") +
+                           (imu.gyr.size() >= 2 ? " spanning no time" : "") +
+                           "; a recording needs at least " + std::to_string(kMinImportGyroSamples) +
+                           " gyro samples over a positive time span; nothing stored");
+}
+
 }  // namespace
 
 PreparedImport prepare_import(const ImportOptions& o) {
@@ -91,6 +111,7 @@ PreparedImport prepare_import(const ImportOptions& o) {
                                ": not a module recording file that decodes to samples (" +
                                module::describe(d.report) + "); nothing stored");
     }
+    if (!d.report.complete()) refuse_damaged(o, d.report);
     p.format_version = d.header.format_version;
     p.decode_summary = {{"format", "module-recording"},
                         {"report", module::describe(d.report)},
@@ -99,6 +120,10 @@ PreparedImport prepare_import(const ImportOptions& o) {
                         {"mag_records", d.report.mag_records},
                         {"blocks_bad", d.report.blocks_bad},
                         {"dropped_imu_samples", d.report.dropped_imu_samples}};
+    if (!d.report.complete()) {
+      p.damaged = module::describe(d.report);
+      p.decode_summary["damaged"] = true;  // imported with --accept-damaged
+    }
     p.devices = header_devices(d.header);
     imu = std::move(d.imu);
   } else {
@@ -114,6 +139,7 @@ PreparedImport prepare_import(const ImportOptions& o) {
                         {"acc", imu.acc.size()},
                         {"mag", imu.mag.size()}};
   }
+  require_samples(o, imu);
   // The stored bytes must give back exactly these samples (the pipeline decodes them again).
   {
     db::RecordingRecord check;
@@ -168,6 +194,8 @@ ImportResult store_import(db::Store& store, const ImportOptions& o, const Prepar
   run.rate_dps = o.kind == db::RunKind::kStatic ? 0.0 : o.rate_dps;
   run.record_s = p.record_s;
   run.plan = {{"imported_from", file_name}};
+  // Shown wherever the run is (rig query, rig report): the recording did not decode complete.
+  if (p.damaged) run.plan[std::string(kDamagedRecordingKey)] = *p.damaged;
 
   ImportResult out;
   out.gyro_samples = p.gyro_samples;

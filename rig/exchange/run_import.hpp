@@ -1,8 +1,11 @@
 // `rig import`: a recording made elsewhere joins the database as a run (docs/exchange.md):
 //  - FILE.bin (any case): a module recording file copied from the SD card. The exact bytes are
 //    stored (RecordingSource::kImport, CRC-32 computed and checked by the store); the file must
-//    decode (header and gyro samples) or it is refused before anything is stored. Devices (module
-//    id, firmware, BNO055 revision) come from its header.
+//    decode (header and gyro samples) or it is refused before anything is stored, and decode
+//    complete (firmware-protocol/recording_reader.hpp ReadReport::complete) unless
+//    accept_damaged, which flags the run (damaged_run.hpp). Devices (module id, firmware,
+//    BNO055 revision) come from its header. A recording `rig run` pulls is not imported: an
+//    interrupted one is kept as PROTOCOL.md §7.5 intends.
 //  - FILE.csv: the samples CSV layout (rig/io/recording_csv.hpp). The exact text is stored, marked
 //    decode_summary {"format": "imurig-samples-csv"} so the pipeline parses it
 //    (rig/analysis/recorded_samples.hpp); format_version 1 is that layout's version.
@@ -13,14 +16,17 @@
 // Everything is read and checked before the first write, so a refused import stores nothing.
 #pragma once
 
+#include <cstddef>
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "db/store.hpp"
+#include "rig/exchange/damaged_run.hpp"
 #include "rig/exchange/truth_csv.hpp"
 
 namespace imurig::exchange {
@@ -33,7 +39,12 @@ struct ImportOptions {
   double rate_dps = 0.0;  // main table rate, informational (0: unknown / static)
   std::optional<std::filesystem::path> truth;
   std::string program_version = "imurig 0.1.0";
+  /// Store a .bin that the decoder does not mark complete (the run is flagged as damaged).
+  bool accept_damaged = false;
 };
+
+/// Fewer gyro samples than this (or no time between them) are refused: nothing to analyse.
+inline constexpr std::size_t kMinImportGyroSamples = 2;
 
 struct ImportResult {
   db::RunRecord run;  // as stored (status recorded)
@@ -54,6 +65,7 @@ struct PreparedImport {
   std::size_t gyro_samples = 0;
   double record_s = 0.0;
   std::optional<TruthFile> truth;
+  std::optional<std::string> damaged;  // what the decoder found lost (--accept-damaged)
 };
 
 /// Reads and checks (the `rig import` CLI calls it before opening the database, so a refused

@@ -1,5 +1,8 @@
 #include "rig/io/text_file.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <cerrno>
 #include <cstring>
 #include <fstream>
@@ -8,6 +11,33 @@
 #include <system_error>
 
 namespace imurig::io {
+namespace {
+
+// A temporary file beside `path` that did not exist before (O_EXCL): "path.tmp", "path.tmp1", ...
+// so a file of the user's that happens to carry such a name is never truncated or removed.
+int create_fresh_temp(const std::filesystem::path& path, std::filesystem::path& tmp) {
+  for (int i = 0; i < 1000; ++i) {
+    tmp = path;
+    tmp += i == 0 ? std::string(".tmp") : ".tmp" + std::to_string(i);
+    const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+    if (fd >= 0 || errno != EEXIST) return fd;
+  }
+  errno = EEXIST;
+  return -1;
+}
+
+bool write_all(int fd, const std::string& text) {
+  std::size_t done = 0;
+  while (done < text.size()) {
+    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return false;
+    done += static_cast<std::size_t>(n);
+  }
+  return true;
+}
+
+}  // namespace
 
 std::string read_text_file(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
@@ -20,21 +50,17 @@ std::string read_text_file(const std::filesystem::path& path) {
 }
 
 void write_text_file(const std::filesystem::path& path, const std::string& text) {
-  std::filesystem::path tmp = path;
-  tmp += ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) {
-      throw std::runtime_error(path.string() +
-                               ": cannot open for writing: " + std::strerror(errno));
-    }
-    out.write(text.data(), static_cast<std::streamsize>(text.size()));
-    out.close();
-    if (!out) {
-      std::error_code ignored;
-      std::filesystem::remove(tmp, ignored);
-      throw std::runtime_error(path.string() + ": write error");
-    }
+  std::filesystem::path tmp;
+  const int fd = create_fresh_temp(path, tmp);
+  if (fd < 0) {
+    throw std::runtime_error(path.string() + ": cannot open for writing: " + std::strerror(errno));
+  }
+  const bool written = write_all(fd, text);
+  const bool closed = ::close(fd) == 0;
+  if (!written || !closed) {
+    std::error_code ignored;
+    std::filesystem::remove(tmp, ignored);  // ours: created above with O_EXCL
+    throw std::runtime_error(path.string() + ": write error");
   }
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);

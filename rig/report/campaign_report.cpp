@@ -8,6 +8,7 @@
 
 #include "db/metric_rows.hpp"
 #include "rig/campaign/campaign_results.hpp"
+#include "rig/exchange/damaged_run.hpp"
 #include "rig/io/float_format.hpp"
 #include "rig/io/gnuplot.hpp"
 #include "rig/io/text_file.hpp"
@@ -113,8 +114,8 @@ ReportOutput write_campaign_report(db::Store& store, const db::CampaignRecord& c
             std::to_string(r.campaign_run_number) + "</td><td>" + std::to_string(r.attempt) +
             "</td><td>" + html_escape(r.name) + "</td><td>" + html_escape(db::to_string(r.kind)) +
             "</td><td>" + html_escape(io::format_shortest(r.rate_dps)) + "</td><td>" +
-            html_escape(db::to_string(r.status)) + "</td><td>" + html_escape(r.exit_reason) +
-            "</td><td>" +
+            html_escape(db::to_string(r.status)) + "</td><td>" +
+            html_escape(exchange::reason_with_damage(r)) + "</td><td>" +
             (page_of[i].empty() ? std::string("no recording")
                                 : "<a href=\"" + html_escape(page_of[i]) + "\">" +
                                       html_escape(run_figure_dir(r)) + "</a>") +

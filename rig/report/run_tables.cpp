@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 
+#include "rig/exchange/damaged_run.hpp"
 #include "rig/io/float_format.hpp"
 
 namespace imurig::report {
@@ -46,6 +47,9 @@ std::vector<std::pair<std::string, std::string>> run_metadata(const RunReportDat
        (r.devices.turntable_id.empty() ? "-" : r.devices.turntable_id) + " / " +
            (r.devices.turntable_firmware.empty() ? "-" : r.devices.turntable_firmware)},
   };
+  if (const auto damaged = exchange::damaged_recording(r)) {
+    rows.emplace_back("recording damaged", exchange::damaged_label(*damaged));
+  }
   if (d.campaign) {
     rows.emplace_back("campaign", d.campaign->name + " (" + d.campaign->uuid + ", " +
                                       std::string(db::to_string(d.campaign->rig_kind)) + ")");

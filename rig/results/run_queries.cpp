@@ -6,6 +6,7 @@
 
 #include "db/metric_rows.hpp"
 #include "rig/analysis/stored_run.hpp"
+#include "rig/exchange/damaged_run.hpp"
 
 namespace imurig::results {
 namespace {
@@ -59,11 +60,13 @@ io::ResultTable query_runs(db::Store& store, const RunFilter& filter, const Quer
   const SqlWhere where = run_with_analysis_where(filter);
   db::Statement st(store.database(),
                    "SELECT r.run_number, substr(r.uuid, 1, 8), c.name, r.campaign_run_number, "
-                   "r.attempt, r.name, r.kind, r.rate_dps, r.status, r.exit_reason, "
-                   "r.module_serial, r.module_firmware, r.started_at, "
-                   "round((julianday(r.ended_at) - julianday(r.started_at)) * 86400.0, 1), "
-                   "(SELECT count(*) FROM analyses AS n WHERE n.run_id = r.id) "
-                   "FROM runs AS r " +
+                   "r.attempt, r.name, r.kind, r.rate_dps, r.status, " +
+                       exchange::reason_with_damage_sql("r") +
+                       ", "
+                       "r.module_serial, r.module_firmware, r.started_at, "
+                       "round((julianday(r.ended_at) - julianday(r.started_at)) * 86400.0, 1), "
+                       "(SELECT count(*) FROM analyses AS n WHERE n.run_id = r.id) "
+                       "FROM runs AS r " +
                        std::string(runs_campaigns_join(filter)) +
                        " campaigns AS c ON c.id = r.campaign_id WHERE " + where.sql +
                        order_and_limit("r.run_number", limits));
@@ -202,6 +205,9 @@ RunDetail query_run(db::Store& store, std::string_view spec) {
   field("record_s", run.record_s);
   field("status", std::string(db::to_string(run.status)));
   field("exit_reason", text(run.exit_reason));
+  if (const auto damaged = exchange::damaged_recording(run)) {
+    field("recording_damaged", exchange::damaged_label(*damaged));
+  }
   field("turntable", text(run.devices.turntable_id));
   field("turntable_firmware", text(run.devices.turntable_firmware));
   field("module_serial", text(run.devices.module_serial));

@@ -1,6 +1,7 @@
 #include "rig/transport/rig_clock.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <functional>
 #include <queue>
 #include <stdexcept>
@@ -36,7 +37,10 @@ RigClock::time_point RigClock::now() noexcept {
 }
 
 void set_time_mode(TimeMode mode, double time_scale) {
-  if (!(time_scale > 0.0)) throw std::invalid_argument("time scale must be > 0");
+  // Infinite or NaN scales would make every scaled deadline the same instant (a busy loop).
+  if (!(time_scale > 0.0) || !std::isfinite(time_scale)) {
+    throw std::invalid_argument("time scale must be finite and > 0");
+  }
   auto& s = state();
   s.mode = mode;
   s.scale = time_scale;

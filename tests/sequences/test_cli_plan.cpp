@@ -81,10 +81,13 @@ TEST(CliPlan, ErrorsExitNonZeroAndNameThePlace) {
                         "[[runs]]\nname = \"too-fast\"\nrate_dps = 900\nrevolutions = 10\n";
   Result r = run_rig("plan " + bad.string() + " --rig " + shipped("rig.example.toml").string());
   EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
-  EXPECT_NE(r.out.find(bad.string() + ":7:12: error: run 'too-fast' phase 2: rate_dps = 900 °/s "
+  // Errors go to stderr; the plan (and its summary line) to stdout.
+  EXPECT_NE(r.err.find(bad.string() + ":7:12: error: run 'too-fast' phase 2: rate_dps = 900 °/s "
                                       "exceeds the stage's maximum speed 720 °/s"),
             std::string::npos)
-      << r.out;
+      << r.err;
+  EXPECT_EQ(r.out.find(":7:12: error:"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("1 error"), std::string::npos) << r.out;
 
   const fs::path broken = dir / "broken.toml";
   std::ofstream(broken) << "name = \"broken\"\n[[runs]]\nname = \"a\"\nrate_dps = = 3\n";
@@ -97,7 +100,7 @@ TEST(CliPlan, ErrorsExitNonZeroAndNameThePlace) {
 
   r = run_rig("plan " + (dir / "missing.toml").string());
   EXPECT_EQ(r.exit_code, 1);
-  EXPECT_NE(r.out.find("missing.toml: error: cannot open the file"), std::string::npos) << r.out;
+  EXPECT_NE(r.err.find("missing.toml: error: cannot open the file"), std::string::npos) << r.err;
   fs::remove_all(dir);
 }
 

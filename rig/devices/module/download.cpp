@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 #include <algorithm>
+#include <cerrno>
 #include <cstring>
 #include <fstream>
 #include <map>
@@ -40,9 +41,16 @@ void write_all_fd(int fd, const std::uint8_t* data, std::size_t size, const std:
 }
 
 // Writes `bytes` to `path` durably: temp file, fsync, rename, fsync of the directory.
+// The temporary file is a fresh one (O_EXCL: "path.tmp", "path.tmp1", ...): a file of the user's
+// that happens to have such a name is never truncated.
 void write_file_durably(const std::filesystem::path& path, std::span<const std::uint8_t> bytes) {
-  const auto tmp = path.string() + ".tmp";
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  std::string tmp;
+  int fd = -1;
+  for (int i = 0; i < 1000 && fd < 0; ++i) {
+    tmp = path.string() + ".tmp" + (i == 0 ? std::string() : std::to_string(i));
+    fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+    if (fd < 0 && errno != EEXIST) break;
+  }
   if (fd < 0)
     throw std::runtime_error(fmt::format("{}: cannot create: {}", tmp, std::strerror(errno)));
   write_all_fd(fd, bytes.data(), bytes.size(), tmp);
@@ -65,6 +73,18 @@ std::filesystem::path part_path(const std::filesystem::path& out) {
 }
 std::filesystem::path map_path(const std::filesystem::path& out) {
   return out.string() + ".part.map";
+}
+
+// Whether out.part / out.part.map are a partial download of rig's (or absent): only then may they
+// be written or removed — a file of the user's of such a name is left alone.
+bool partial_files_are_ours(const std::filesystem::path& out) {
+  std::error_code ec;
+  const bool part = std::filesystem::exists(std::filesystem::symlink_status(part_path(out), ec));
+  const bool map = std::filesystem::exists(std::filesystem::symlink_status(map_path(out), ec));
+  if (!part && !map) return true;
+  std::ifstream in(map_path(out));
+  std::string magic;
+  return map && static_cast<bool>(in >> magic) && magic == "imurig-part";
 }
 
 }  // namespace
@@ -364,14 +384,17 @@ Result<DownloadReport> download_recording(ModuleClient& client, const std::strin
   DownloadState state;
   if (!load_partial(out, *it, state)) state.reset(*it);
   auto result = fetch_recording(client, *it, state, options);
+  const bool ours = partial_files_are_ours(out);
   if (!result) {
-    if (state.bytes_present() > 0) save_partial(state, out);
+    if (state.bytes_present() > 0 && ours) save_partial(state, out);
     return result;
   }
   write_file_durably(out, state.data);
-  std::error_code ignore;
-  std::filesystem::remove(part_path(out), ignore);
-  std::filesystem::remove(map_path(out), ignore);
+  if (ours) {
+    std::error_code ignore;
+    std::filesystem::remove(part_path(out), ignore);
+    std::filesystem::remove(map_path(out), ignore);
+  }
   return result;
 }
 

@@ -4,6 +4,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include "rig/sim/module/sd_card_dir.hpp"
+
 namespace imurig::sim {
 namespace {
 
@@ -28,11 +30,8 @@ SimulatedStorage::SimulatedStorage(SimCpu& cpu, std::filesystem::path dir,
   if (dir_.empty()) {
     throw std::invalid_argument("SimulatedModuleConfig.storage_dir must name a directory");
   }
-  std::filesystem::create_directories(dir_);
-  if (!std::filesystem::is_directory(dir_)) {
-    throw std::invalid_argument("SimulatedModuleConfig.storage_dir '" + dir_.string() +
-                                "' is not a directory");
-  }
+  // Only a new or empty directory, or one that is already a card, is used (sd_card_dir.hpp).
+  claim_sd_card_dir(dir_, "SimulatedModuleConfig.storage_dir");
 }
 
 bool SimulatedStorage::valid_name(std::string_view name) {
@@ -50,7 +49,9 @@ std::uint64_t SimulatedStorage::used_bytes() {
   if (!used_known_) {
     used_ = 0;
     for (const auto& e : std::filesystem::directory_iterator(dir_)) {
-      if (e.is_regular_file()) used_ += sectors(e.file_size()) * kSector;
+      if (e.is_regular_file() && e.path().filename() != std::string(kSdCardMarker)) {
+        used_ += sectors(e.file_size()) * kSector;
+      }
     }
     used_known_ = true;
   }
@@ -174,7 +175,8 @@ Status SimulatedStorage::file_size(std::string_view name, std::uint32_t& size) {
 
 Status SimulatedStorage::remove(std::string_view name) {
   cpu_.charge(costs_.storage_block_write);
-  if (!valid_name(name)) return Status::kNotFound;
+  // The card removes only files it names itself: nothing else in the directory is ever removed.
+  if (!valid_name(name) || !is_card_file_name(name)) return Status::kNotFound;
   if (name == open_name_) return Status::kBusy;
   std::error_code ec;
   used_known_ = false;

@@ -1,7 +1,8 @@
 // The module's SD card, simulated as one host file per card file in a directory, with a
 // capacity. Durability follows FAT on an SD card: what a file held at its last sync (or close)
 // survives a power loss; appends after it are lost (the file is cut back). Files already in the
-// directory are the card's content (a module that powers up again finds its recordings).
+// directory are the card's content (a module that powers up again finds its recordings); files
+// the card does not name itself are never listed, overwritten or removed.
 // Costs (ModuleCosts): a 512-byte block write ≈ 2 ms with seeded spikes (wear levelling) up to
 // 150 ms, reads ≈ 0.5 ms per block, sync and create a few ms; charged to the simulated CPU.
 #pragma once
@@ -20,8 +21,9 @@ namespace imurig::sim {
 
 class SimulatedStorage final : public fw::hal::Storage {
  public:
-  /// Creates `dir` if missing. Throws std::invalid_argument for an empty path or a path that is
-  /// not a directory.
+  /// Claims `dir` as a card (sd_card_dir.hpp: created if missing, else empty, marked or holding
+  /// only card files). Throws std::invalid_argument for an empty path, a path that is not a
+  /// directory, or a directory holding anything else.
   SimulatedStorage(SimCpu& cpu, std::filesystem::path dir, std::uint64_t capacity_bytes,
                    const ModuleCosts& costs, std::uint64_t seed);
 

@@ -1,0 +1,111 @@
+// Helpers of the bad-input suite (docs/robustness.md): the built `rig` run in a shell with its
+// exit code, stdout and stderr; a temporary directory per test; and snapshots of a directory tree
+// to prove that nothing the user owned was removed or changed.
+#pragma once
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+namespace imurig::robustness_test {
+
+namespace fs = std::filesystem;
+
+struct RigResult {
+  int exit_code = -1;
+  std::string out;  // stdout
+  std::string err;  // stderr
+};
+
+inline std::string read_all(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+inline void write_all(const fs::path& p, const std::string& text) {
+  std::ofstream out(p, std::ios::binary | std::ios::trunc);
+  out << text;
+}
+
+/// A fresh, empty directory for one test (under the system's temporary directory).
+inline fs::path scratch_dir(const std::string& tag) {
+  const fs::path d =
+      fs::temp_directory_path() / ("imurig_robust_" + tag + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+/// `rig ARGS` through the shell (ARGS is shell text: quote paths with spaces yourself); `prefix`
+/// goes before the executable (e.g. "cd DIR &&" or "timeout 20").
+inline RigResult run_rig(const std::string& args, const std::string& prefix = "") {
+  static int counter = 0;
+  const fs::path base =
+      fs::temp_directory_path() /
+      ("imurig_robust_out_" + std::to_string(::getpid()) + "_" + std::to_string(++counter));
+  const std::string command = prefix + " " + std::string(IMURIG_RIG_EXE) + " " + args + " > " +
+                              base.string() + ".out 2> " + base.string() + ".err";
+  const int status = std::system(command.c_str());
+  RigResult r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  r.out = read_all(base.string() + ".out");
+  r.err = read_all(base.string() + ".err");
+  fs::remove(base.string() + ".out");
+  fs::remove(base.string() + ".err");
+  return r;
+}
+
+/// Every regular file below `dir` (relative path → content): compare before and after.
+inline std::map<std::string, std::string> tree_of(const fs::path& dir) {
+  std::map<std::string, std::string> files;
+  if (!fs::exists(dir)) return files;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    if (e.is_regular_file()) files[fs::relative(e.path(), dir).generic_string()] = read_all(e);
+  }
+  return files;
+}
+
+/// Every file of `before` is still there with the same content.
+inline void expect_all_survive(const std::map<std::string, std::string>& before,
+                               const fs::path& dir) {
+  const auto after = tree_of(dir);
+  for (const auto& [name, content] : before) {
+    const auto it = after.find(name);
+    ASSERT_NE(it, after.end()) << name << " was removed from " << dir;
+    EXPECT_EQ(it->second, content) << name << " was changed in " << dir;
+  }
+}
+
+inline bool contains(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
+
+/// The file of the committed corpus (tests/data/robustness/).
+inline fs::path corpus(const std::string& name) {
+  return fs::path(IMURIG_TEST_DATA_DIR) / "robustness" / name;
+}
+
+/// A database with the shipped smoke campaign run once on the simulated rig (one run, analysed),
+/// made on first use and shared by the tests of this process. Tests must not write to it.
+inline const fs::path& smoke_database() {
+  static const fs::path db = [] {
+    const fs::path dir = scratch_dir("smoke_db");
+    const fs::path file = dir / "smoke.db";
+    const RigResult r = run_rig("run smoke --sim --quiet --threads 1 --db " + file.string());
+    if (r.exit_code != 0) ADD_FAILURE() << "rig run smoke failed: " << r.out << r.err;
+    return file;
+  }();
+  return db;
+}
+
+}  // namespace imurig::robustness_test
