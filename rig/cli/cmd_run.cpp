@@ -176,7 +176,7 @@ void check_fault_runs(const RigOptions& r, std::size_t runs, const std::string& 
     if (static_cast<std::size_t>(f.run) > runs) {
       throw std::invalid_argument(
           fmt::format("--faults {}: names run {}, but campaign {} has {} run{} (1 to {})", r.faults,
-                      f.run, campaign, runs, runs == 1 ? "" : "s", runs));
+                      f.run, campaign_name, runs, runs == 1 ? "" : "s", runs));
     }
   }
 }

@@ -28,8 +28,8 @@ void write_dir_marker(const std::filesystem::path& dir, std::string_view marker,
                       std::string_view first_line) {
   write_text_file(dir / std::string(marker),
                   std::string(first_line) +
-                      "\n# Written by rig: this directory is rig's own (docs/robustness.md). rig "
-                      "removes or overwrites only what it wrote here.\n");
+                      "\n# Written by rig (docs/robustness.md): rig removes or overwrites only "
+                      "what it wrote here.\n");
 }
 
 void claim_output_dir(const std::filesystem::path& dir, std::string_view option) {
