@@ -87,7 +87,7 @@ TEST(CliPlan, ErrorsExitNonZeroAndNameThePlace) {
             std::string::npos)
       << r.err;
   EXPECT_EQ(r.out.find(":7:12: error:"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("1 error"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("2 errors, 1 warning"), std::string::npos) << r.out;
 
   const fs::path broken = dir / "broken.toml";
   std::ofstream(broken) << "name = \"broken\"\n[[runs]]\nname = \"a\"\nrate_dps = = 3\n";
