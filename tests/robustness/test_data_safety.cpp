@@ -1,6 +1,6 @@
-// Issue 16, item 1 (docs/robustness.md, "Data safety"): rig removes or overwrites only what it
-// created. For every command that writes files — the simulated SD card of `rig run --sim`,
-// `rig resume --sim`, `rig sim` and `rig module --sim-dir`, `--out` of exports (with and without
+// Data safety (docs/robustness.md, "Data safety", cases 1–25): rig removes or overwrites only what
+// it created. For every command that writes files — the simulated SD card of `rig run --sim`, `rig
+// resume --sim`, `rig sim` and `rig module --sim-dir`, `--out` of exports (with and without
 // --force), reports and module pulls, and `--db` — a target holding files of the user's is
 // either refused with an error naming the path or written beside them; the user's files survive.
 #include <gtest/gtest.h>
@@ -18,7 +18,7 @@
 namespace imurig::robustness_test {
 namespace {
 
-// A user's directory as the issue describes it: a thesis in a subfolder.
+// A user's directory: a thesis in a subfolder, notes beside it.
 fs::path users_folder(const fs::path& dir) {
   const fs::path v = dir / "V";
   fs::create_directories(v / "sub");

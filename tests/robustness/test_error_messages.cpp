@@ -1,6 +1,6 @@
-// Issue 16, item 8 (docs/robustness.md, "Errors"): errors say what is wrong and where. A database
-// in a read-only directory is read without writing; the initialisation's errors name the input
-// file; a truncated key gets the key it truncates; `rig plan` prints its errors on stderr.
+// Unclear errors (docs/robustness.md, cases 70–76): errors say what is wrong and where. A
+// database in a read-only directory is read without writing; the initialisation's errors name the
+// input file; a truncated key gets the key it truncates; `rig plan` prints its errors on stderr.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
