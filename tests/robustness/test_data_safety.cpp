@@ -1,4 +1,4 @@
-// Data safety (docs/robustness.md, "Data safety", cases 1–25): rig removes or overwrites only what
+// Data safety (docs/robustness.md, "Data safety", cases 1–26): rig removes or overwrites only what
 // it created. For every command that writes files — the simulated SD card of `rig run --sim`, `rig
 // resume --sim`, `rig sim` and `rig module --sim-dir`, `--out` of exports (with and without
 // --force), reports and module pulls, and `--db` — a target holding files of the user's is
@@ -249,6 +249,18 @@ TEST(DataSafetyOut, ReportRewritesItsOwnFolderAndKeepsWhatTheUserAdded) {
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   EXPECT_EQ(read_all(out / "my-notes.md"), "my comments on the report\n");
   EXPECT_TRUE(fs::is_regular_file(out / "index.html"));
+}
+
+TEST(DataSafetyOut, CalibrateRefusesAFolderOfTheUsers) {
+  const fs::path dir = scratch_dir("calibrate_out");
+  const fs::path v = users_folder(dir);
+  const auto before = tree_of(v);
+  const RigResult r = run_rig("calibrate bias --input " + corpus("good.csv").string() +
+                              " --window-s 1 --out " + v.string());
+  EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
+  EXPECT_TRUE(contains(r.err, "--out " + v.string() + ": the directory is not empty")) << r.err;
+  expect_all_survive(before, v);
+  EXPECT_EQ(tree_of(v).size(), before.size());
 }
 
 TEST(DataSafetyDb, ATextFileGivenAsTheDatabaseIsLeftAlone) {

@@ -1,4 +1,4 @@
-// Unclear errors (docs/robustness.md, cases 70–76): errors say what is wrong and where. A
+// Unclear errors (docs/robustness.md, cases 71–77): errors say what is wrong and where. A
 // database in a read-only directory is read without writing; the initialisation's errors name the
 // input file; a truncated key gets the key it truncates; `rig plan` prints its errors on stderr.
 #include <gtest/gtest.h>

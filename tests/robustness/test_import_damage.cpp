@@ -1,4 +1,4 @@
-// Import checks (docs/robustness.md, cases 62–69): `rig import` refuses a one-row CSV and a module
+// Import checks (docs/robustness.md, cases 63–70): `rig import` refuses a one-row CSV and a module
 // recording (.bin) that the decoder does not mark complete — truncated to half, to an odd length,
 // one byte short, a flipped bit, garbage after its end — unless --accept-damaged; such a run is
 // then flagged wherever it is shown (rig query runs, rig query run, rig report). The recordings

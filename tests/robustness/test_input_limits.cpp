@@ -1,4 +1,4 @@
-// Input limits (docs/robustness.md, "Limits", cases 26–39): sequence and rig files are read only
+// Input limits (docs/robustness.md, "Limits", cases 27–40): sequence and rig files are read only
 // from regular files of at most 1 MiB, and nested at most 32 deep, checked before toml++ parses
 // (a file nested 50,000 deep used to overflow the stack inside it). The huge inputs are made here
 // at run time; none is committed.

@@ -1,4 +1,4 @@
-// Option ranges (docs/robustness.md, "Limits", cases 40–61): numeric options are range-checked
+// Option ranges (docs/robustness.md, "Limits", cases 41–62): numeric options are range-checked
 // while the command line is parsed, before anything runs: a time scale that would spin (inf) or
 // take millennia (1e-9), a NaN, a seed that does not fit or is negative, a fault naming a run the
 // campaign does not have. Each refusal exits non-zero and names the option and the accepted
