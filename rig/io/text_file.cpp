@@ -26,7 +26,7 @@ int create_fresh_temp(const std::filesystem::path& path, std::filesystem::path& 
   return -1;
 }
 
-bool write_all(int fd, const std::string& text) {
+bool write_text_fd(int fd, const std::string& text) {
   std::size_t done = 0;
   while (done < text.size()) {
     const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
@@ -55,7 +55,7 @@ void write_text_file(const std::filesystem::path& path, const std::string& text)
   if (fd < 0) {
     throw std::runtime_error(path.string() + ": cannot open for writing: " + std::strerror(errno));
   }
-  const bool written = write_all(fd, text);
+  const bool written = write_text_fd(fd, text);
   const bool closed = ::close(fd) == 0;
   if (!written || !closed) {
     std::error_code ignored;
