@@ -12,6 +12,8 @@
 #include <map>
 #include <sstream>
 #include <string>
+#include <system_error>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -37,12 +39,34 @@ inline void write_all(const fs::path& p, const std::string& text) {
   out << text;
 }
 
+/// The scratch directories of this process, removed when the tests end (kept when the variable
+/// IMURIG_KEEP_TEST_DIRS is set, for a look after a failure).
+inline std::vector<fs::path>& scratch_dirs() {
+  static std::vector<fs::path> dirs;
+  return dirs;
+}
+
+class ScratchDirCleanup : public ::testing::Environment {
+ public:
+  void TearDown() override {
+    if (std::getenv("IMURIG_KEEP_TEST_DIRS") != nullptr) return;
+    for (const fs::path& d : scratch_dirs()) {
+      std::error_code ec;
+      fs::remove_all(d, ec);
+    }
+  }
+};
+
+inline ::testing::Environment* const kScratchDirCleanup =
+    ::testing::AddGlobalTestEnvironment(new ScratchDirCleanup);
+
 /// A fresh, empty directory for one test (under the system's temporary directory).
 inline fs::path scratch_dir(const std::string& tag) {
   const fs::path d =
       fs::temp_directory_path() / ("imurig_robust_" + tag + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
+  scratch_dirs().push_back(d);
   return d;
 }
 
