@@ -155,7 +155,7 @@ est::RunMetrics run_metrics_from_rows(std::span<const MetricValue> rows) {
 }
 
 std::vector<std::string> flag_names(std::uint32_t flags) {
-  static constexpr std::array<std::pair<std::uint32_t, const char*>, 12> kNames = {{
+  static constexpr std::array<std::pair<std::uint32_t, const char*>, 14> kNames = {{
       {est::kFlagNonFinite, "non_finite"},
       {est::kFlagZeroVector, "zero_vector"},
       {est::kFlagBadTimeStep, "bad_time_step"},
@@ -168,6 +168,8 @@ std::vector<std::string> flag_names(std::uint32_t flags) {
       {est::kFlagCovarianceRepaired, "covariance_repaired"},
       {est::kFlagReinitialised, "reinitialised"},
       {est::kFlagAttitudeInflated, "attitude_inflated"},
+      {est::kFlagImplausible, "implausible"},
+      {est::kFlagGap, "gap"},
   }};
   std::vector<std::string> names;
   std::uint32_t known = 0;

@@ -112,6 +112,9 @@ class Store {
   std::vector<CalibrationRecord> load_calibrations(RunId run);
   std::vector<NoiseModelRecord> load_noise_models(RunId run);
   std::vector<EventRecord> events_of_campaign(CampaignId campaign);
+  /// Runs whose stored (not pruned) recording has this CRC-32 and size, oldest first: the
+  /// candidates for a duplicate (compare the bytes to be sure).
+  std::vector<RunId> runs_with_recording(std::uint32_t crc32, std::int64_t size_bytes);
 
   /// Every violated store invariant, one line each (empty = consistent): status vs stored rows,
   /// recording size/CRC vs bytes, metric_count vs metrics rows, estimates count vs blob,

@@ -309,6 +309,16 @@ std::vector<NoiseModelRecord> Store::load_noise_models(RunId run) {
   return out;
 }
 
+std::vector<RunId> Store::runs_with_recording(std::uint32_t crc32, std::int64_t size_bytes) {
+  Statement st(db_,
+               "SELECT run_id FROM recordings WHERE crc32 = ? AND size_bytes = ? AND "
+               "pruned_at IS NULL ORDER BY run_id");
+  st.bind_int(1, static_cast<std::int64_t>(crc32)).bind_int(2, size_bytes);
+  std::vector<RunId> out;
+  while (st.step()) out.push_back(st.column_int(0));
+  return out;
+}
+
 std::vector<EventRecord> Store::events_of_campaign(CampaignId campaign) {
   Statement st(db_,
                "SELECT id, campaign_id, run_id, wall_time, rig_time_ns, kind, reason, details "

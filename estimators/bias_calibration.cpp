@@ -7,6 +7,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include "estimators/plausibility.hpp"
+
 namespace imurig::est {
 namespace {
 
@@ -201,6 +203,11 @@ BiasCalibration calibrate_bias(const ImuRecording& recording,
     while (gi < recording.gyr.size() && recording.gyr[gi].t_ns < span.end_ns) {
       const Vec3& v = recording.gyr[gi].v;
       gyr_finite = gyr_finite && v.allFinite();
+      // A finite spike beyond any MEMS gyro (plausibility.hpp) is no rest sample: skipped.
+      if (gyr_finite && !plausible_gyr(v)) {
+        ++gi;
+        continue;
+      }
       gyr.add(v);
       part.add(v);
       iv.end_ns = recording.gyr[gi].t_ns;
@@ -244,6 +251,10 @@ BiasCalibration calibrate_bias(const ImuRecording& recording,
     while (ai < recording.acc.size() && recording.acc[ai].t_ns < span.start_ns) ++ai;
     while (ai < recording.acc.size() && recording.acc[ai].t_ns < span.end_ns) {
       acc_finite = acc_finite && recording.acc[ai].v.allFinite();
+      if (acc_finite && !plausible_acc(recording.acc[ai].v)) {
+        ++ai;
+        continue;
+      }
       acc.add(recording.acc[ai].v);
       ++ai;
     }

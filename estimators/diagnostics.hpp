@@ -20,6 +20,8 @@ enum Flag : std::uint32_t {
   kFlagCovarianceRepaired = 1u << 9,  // covariance lost symmetry/positivity and was repaired
   kFlagReinitialised = 1u << 10,      // attitude re-initialised after persistent inconsistency
   kFlagAttitudeInflated = 1u << 11,   // innovation inconsistent at rest: attitude covariance raised
+  kFlagImplausible = 1u << 12,        // beyond any MEMS sensor (plausibility.hpp): sample ignored
+  kFlagGap = 1u << 13,                // a step longer than kMaxGapS: not propagated, re-initialised
 };
 
 struct Diagnostics {

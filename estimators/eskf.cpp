@@ -37,7 +37,7 @@ void Eskf::update_gyr(const Vec3& gyr_rad_s, double dt_s) noexcept {
 
 void Eskf::update_acc(const Vec3& acc_mps2) noexcept {
   diag_.last_flags = 0;
-  if (!eskf_detail::check_vector(acc_mps2, diag_, diag_.rejected_acc)) return;
+  if (!eskf_detail::check_vector(acc_mps2, kMaxPlausibleAccMps2, diag_, diag_.rejected_acc)) return;
   eskf_detail::record_acc(state_.memory, acc_mps2);
   if (eskf_detail::check_reinit_acc<6>(state_, diag_, params_, b0_unit_, p_init_)) {
     ++diag_.acc_samples;
@@ -59,7 +59,7 @@ void Eskf::update_acc(const Vec3& acc_mps2) noexcept {
 
 void Eskf::update_mag(const Vec3& mag_uT) noexcept {
   diag_.last_flags = 0;
-  if (!eskf_detail::check_vector(mag_uT, diag_, diag_.rejected_mag)) return;
+  if (!eskf_detail::check_vector(mag_uT, kMaxPlausibleMagUt, diag_, diag_.rejected_mag)) return;
   eskf_detail::record_mag(state_.memory, mag_uT);
   if (eskf_detail::check_reinit_mag<6>(state_, diag_, params_, b0_unit_, b0_heading_, p_init_)) {
     ++diag_.mag_samples;

@@ -99,6 +99,11 @@ bool sanitize_gyro(const Vec3& gyr, double dt, const EskfBaseParams& p, Diagnost
     ++diag.rejected_gyr;
     return false;
   }
+  if (!plausible_gyr(gyr)) {
+    diag.raise(kFlagImplausible);
+    ++diag.rejected_gyr;
+    return false;
+  }
   if (!(std::isfinite(dt) && dt > 0.0)) {
     diag.raise(kFlagBadTimeStep);
     ++diag.rejected_gyr;
@@ -121,9 +126,15 @@ bool sanitize_gyro(const Vec3& gyr, double dt, const EskfBaseParams& p, Diagnost
   return true;
 }
 
-bool check_vector(const Vec3& v, Diagnostics& diag, std::uint64_t& rejected) noexcept {
+bool check_vector(const Vec3& v, double bound, Diagnostics& diag,
+                  std::uint64_t& rejected) noexcept {
   if (!v.allFinite()) {
     diag.raise(kFlagNonFinite);
+    ++rejected;
+    return false;
+  }
+  if (!within_bound(v, bound)) {
+    diag.raise(kFlagImplausible);
     ++rejected;
     return false;
   }

@@ -17,6 +17,7 @@
 #include "estimators/diagnostics.hpp"
 #include "estimators/eskf_models.hpp"
 #include "estimators/param_binder.hpp"
+#include "estimators/plausibility.hpp"
 #include "estimators/quaternion.hpp"
 #include "estimators/sensor_noise.hpp"
 #include "estimators/types.hpp"
@@ -127,8 +128,9 @@ namespace eskf_detail {
 bool sanitize_gyro(const Vec3& gyr, double dt, const EskfBaseParams& p, Diagnostics& diag,
                    Vec3& clipped, Vec3& saturation_var) noexcept;
 
-/// Finite and non-zero (norm ≥ 1e-6 m/s² or µT); raises and counts otherwise.
-bool check_vector(const Vec3& v, Diagnostics& diag, std::uint64_t& rejected) noexcept;
+/// Finite, plausible (|v_i| ≤ bound, plausibility.hpp) and non-zero (norm ≥ 1e-6 m/s² or µT);
+/// raises and counts otherwise.
+bool check_vector(const Vec3& v, double bound, Diagnostics& diag, std::uint64_t& rejected) noexcept;
 
 /// q_wb ⊗ Exp(−δθ) that rotates the predicted gravity direction onto the measured one by the
 /// smallest rotation (tilt-only re-initialisation when no magnetometer is available).
@@ -478,7 +480,7 @@ void heading_update(EskfStateT<N>& s, Diagnostics& diag, const EskfBaseParams& p
                     const MatN<N>& p_init, double b0_norm, double b0_heading, double b0_horizontal,
                     double norm_gate, const Vec3& mag) noexcept {
   diag.last_flags = 0;
-  if (!check_vector(mag, diag, diag.rejected_mag)) return;
+  if (!check_vector(mag, kMaxPlausibleMagUt, diag, diag.rejected_mag)) return;
   const double norm = mag.norm();
   const Vec3 m_world = s.q_wb * mag;
   const double horizontal = std::hypot(m_world.x(), m_world.y()) * (b0_norm / norm);
@@ -539,7 +541,7 @@ void robust_acc_update(EskfStateT<N>& s, Diagnostics& diag, const EskfBaseParams
                        const Vec3& b0_unit, const MatN<N>& p_init, const RobustAccConfig& cfg,
                        double model_var, const Vec3& acc) noexcept {
   diag.last_flags = 0;
-  if (!check_vector(acc, diag, diag.rejected_acc)) return;
+  if (!check_vector(acc, kMaxPlausibleAccMps2, diag, diag.rejected_acc)) return;
   record_acc(s.memory, acc);
   if (check_reinit_acc<N>(s, diag, p, b0_unit, p_init)) {
     ++diag.acc_samples;

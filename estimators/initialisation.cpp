@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "estimators/plausibility.hpp"
 #include "estimators/qmethod.hpp"
 #include "estimators/quaternion.hpp"
 #include "estimators/sensor_noise.hpp"
@@ -47,10 +48,35 @@ std::span<const TriadSample> rest_window(const std::vector<TriadSample>& samples
   return {samples.data(), n};
 }
 
-Vec3 mean(std::span<const TriadSample> samples) {
+// Mean of the plausible samples (plausibility.hpp): one spike of 1e200 in a rest window must not
+// become the bias or the gravity direction. Throws when none is plausible.
+template <typename Plausible>
+Vec3 plausible_mean(std::span<const TriadSample> samples, Plausible plausible, const char* function,
+                    const char* sensor) {
   Vec3 sum = Vec3::Zero();
-  for (const TriadSample& s : samples) sum += s.v;
-  return sum / static_cast<double>(samples.size());
+  std::size_t n = 0;
+  for (const TriadSample& s : samples) {
+    if (!plausible(s.v)) continue;
+    sum += s.v;
+    ++n;
+  }
+  if (n == 0) {
+    throw std::runtime_error(std::string(function) + ": none of the " +
+                             std::to_string(samples.size()) + " " + sensor +
+                             " samples in the rest window is plausible (non-finite, or beyond "
+                             "any MEMS sensor's range)");
+  }
+  return sum / static_cast<double>(n);
+}
+
+Vec3 mean_gyr(std::span<const TriadSample> samples, const char* function) {
+  return plausible_mean(samples, plausible_gyr, function, "gyro");
+}
+Vec3 mean_acc(std::span<const TriadSample> samples, const char* function) {
+  return plausible_mean(samples, plausible_acc, function, "accelerometer");
+}
+Vec3 mean_mag(std::span<const TriadSample> samples, const char* function) {
+  return plausible_mean(samples, plausible_mag, function, "magnetometer");
 }
 
 // Largest per-axis sample standard deviation (n − 1) of the vectors f(sample).
@@ -106,8 +132,9 @@ QMethodWeights q_method_weights(const ImuRecording& recording, double window_s) 
   const std::span<const TriadSample> acc =
       rest_window(recording.acc, window_s, 2, kFn, "accelerometer");
   QMethodWeights w;
-  const double g = mean(acc).norm();
-  checked_direction(mean(acc), kFn, "mean accelerometer");
+  const Vec3 acc_mean = mean_acc(acc, kFn);
+  const double g = acc_mean.norm();
+  checked_direction(acc_mean, kFn, "mean accelerometer");
   for (const TriadSample& s : acc) {
     if (!(s.v.norm() > 0.0)) {
       throw std::runtime_error(std::string(kFn) + ": an accelerometer sample at " +
@@ -122,8 +149,9 @@ QMethodWeights q_method_weights(const ImuRecording& recording, double window_s) 
   if (recording.has_magnetometer()) {
     const std::span<const TriadSample> mag =
         rest_window(recording.mag, window_s, 2, kFn, "magnetometer");
-    const double field = mean(mag).norm();
-    checked_direction(mean(mag), kFn, "mean magnetometer field");
+    const Vec3 mag_mean = mean_mag(mag, kFn);
+    const double field = mag_mean.norm();
+    checked_direction(mag_mean, kFn, "mean magnetometer field");
     const double mag_floor = kMagLsbUt / std::sqrt(12.0) / field;
     w.mag_sigma =
         std::max(largest_axis_std(mag, [](const Vec3& v) -> Vec3 { return v; }) / field, mag_floor);
@@ -135,8 +163,9 @@ QMethodWeights q_method_weights(const ImuRecording& recording, double window_s) 
 Vec3 reference_field_from_rest(const ImuRecording& recording, double window_s) {
   constexpr const char* kFn = "reference_field_from_rest";
   check_window(window_s, kFn);
-  const Vec3 acc_mean = mean(rest_window(recording.acc, window_s, 1, kFn, "accelerometer"));
-  const Vec3 mag_mean = mean(rest_window(recording.mag, window_s, 1, kFn, "magnetometer"));
+  const Vec3 acc_mean =
+      mean_acc(rest_window(recording.acc, window_s, 1, kFn, "accelerometer"), kFn);
+  const Vec3 mag_mean = mean_mag(rest_window(recording.mag, window_s, 1, kFn, "magnetometer"), kFn);
   checked_direction(acc_mean, kFn, "mean accelerometer");
   checked_direction(mag_mean, kFn, "mean magnetometer field");
   // Level the mean field (body → yaw-0 NED); its horizontal part then defines magnetic north.
@@ -158,13 +187,13 @@ InitialState initial_state(const ImuRecording& recording, InitMode mode, const V
   state.mode = mode;
   const std::span<const TriadSample> gyr = rest_window(recording.gyr, window_s, 1, kFn, "gyro");
   state.gyr_samples = gyr.size();
-  state.gyro_bias_rad_s = mean(gyr);  // the paper: mean over the first 60 s of rest
+  state.gyro_bias_rad_s = mean_gyr(gyr, kFn);  // the paper: mean over the first 60 s of rest
   if (mode == InitMode::kPaper) return state;
 
   const std::span<const TriadSample> acc =
       rest_window(recording.acc, window_s, 1, kFn, "accelerometer");
   state.acc_samples = acc.size();
-  const Vec3 acc_mean = mean(acc);
+  const Vec3 acc_mean = mean_acc(acc, kFn);
   checked_direction(acc_mean, kFn, "mean accelerometer");
 
   if (!recording.has_magnetometer()) {
@@ -177,7 +206,7 @@ InitialState initial_state(const ImuRecording& recording, InitMode mode, const V
   const std::span<const TriadSample> mag =
       rest_window(recording.mag, window_s, 1, kFn, "magnetometer");
   state.mag_samples = mag.size();
-  const Vec3 mag_mean = mean(mag);
+  const Vec3 mag_mean = mean_mag(mag, kFn);
   checked_direction(mag_mean, kFn, "mean magnetometer field");
 
   const QMethodWeights weights = q_method_weights(recording, window_s);

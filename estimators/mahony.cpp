@@ -4,6 +4,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "estimators/plausibility.hpp"
 #include "estimators/qmethod.hpp"
 #include "estimators/quaternion.hpp"
 
@@ -108,6 +109,11 @@ void MahonyFilter::update_gyr(const Eigen::Vector3d& gyr_rad_s, double dt_s) noe
     ++diag_.rejected_gyr;
     return;
   }
+  if (!plausible_gyr(gyr_rad_s)) {
+    diag_.raise(kFlagImplausible);
+    ++diag_.rejected_gyr;
+    return;
+  }
   if (!std::isfinite(dt_s) || dt_s <= 0.0 || dt_s > params_.max_dt_s) {
     diag_.raise(kFlagBadTimeStep);
     ++diag_.rejected_gyr;
@@ -154,6 +160,11 @@ void MahonyFilter::update_acc(const Eigen::Vector3d& acc_mps2) noexcept {
     ++diag_.rejected_acc;
     return;
   }
+  if (!plausible_acc(acc_mps2)) {
+    diag_.raise(kFlagImplausible);
+    ++diag_.rejected_acc;
+    return;
+  }
   const double norm = acc_mps2.norm();
   if (!(norm > kZeroRelTol * kGravity)) {
     diag_.raise(kFlagZeroVector);
@@ -176,6 +187,11 @@ void MahonyFilter::update_mag(const Eigen::Vector3d& mag_uT) noexcept {
   diag_.last_flags = 0;
   if (!mag_uT.allFinite()) {
     diag_.raise(kFlagNonFinite);
+    ++diag_.rejected_mag;
+    return;
+  }
+  if (!plausible_mag(mag_uT)) {
+    diag_.raise(kFlagImplausible);
     ++diag_.rejected_mag;
     return;
   }

@@ -5,6 +5,9 @@
 #include <stdexcept>
 #include <string>
 
+#include "estimators/initialisation.hpp"
+#include "estimators/quaternion.hpp"
+
 namespace imurig::est {
 
 ReplayCursor::ReplayCursor(const ImuRecording& recording, AttitudeEstimator& estimator,
@@ -22,11 +25,76 @@ void ReplayCursor::advance_to(std::int64_t t_ns) noexcept {
     // signed subtraction of two extreme timestamps would overflow.
     const std::uint64_t step_ns =
         static_cast<std::uint64_t>(t_ns) - static_cast<std::uint64_t>(state_t_ns_);
-    estimator_.update_gyr(held_gyr_, static_cast<double>(step_ns) * 1e-9);
-    collect_flags();
+    const double step_s = static_cast<double>(step_ns) * 1e-9;
+    if (step_s > options_.max_gap_s) {
+      ++stats_.gaps;
+      stats_.diagnostics.raise(kFlagGap);
+      flags_ |= options_.record_flags ? kFlagGap : 0u;
+      reinit_pending_ = true;
+    } else {
+      estimator_.update_gyr(held_gyr_, step_s);
+      collect_flags();
+    }
   }
   state_t_ns_ = t_ns;
   have_time_ = true;
+}
+
+void ReplayCursor::reject(std::uint64_t& counter) noexcept {
+  ++counter;
+  stats_.diagnostics.raise(kFlagImplausible);
+  if (options_.record_flags) flags_ |= kFlagImplausible;
+}
+
+namespace replay_detail {
+
+void add_counts(Diagnostics& into, const Diagnostics& d) noexcept {
+  into.gyr_samples += d.gyr_samples;
+  into.acc_samples += d.acc_samples;
+  into.mag_samples += d.mag_samples;
+  into.rejected_gyr += d.rejected_gyr;
+  into.rejected_acc += d.rejected_acc;
+  into.rejected_mag += d.rejected_mag;
+  into.saturated_gyr += d.saturated_gyr;
+  into.sticky_flags |= d.sticky_flags;
+}
+
+}  // namespace replay_detail
+
+void ReplayCursor::reinitialise(const Vec3& acc) noexcept {
+  // Tilt from this sample, heading and bias from before the gap (replay.hpp).
+  const Vec3 tilt = euler_zyx(tilt_from_accelerometer(acc));
+  const double yaw = euler_zyx(estimator_.attitude()).x();
+  const Vec3 bias = estimator_.gyro_bias();
+  replay_detail::add_counts(stats_.diagnostics, estimator_.diagnostics());
+  estimator_.reset(from_euler_zyx(yaw, tilt.y(), tilt.z()), bias);
+  ++stats_.reinitialisations;
+  stats_.diagnostics.raise(kFlagReinitialised);
+  if (options_.record_flags) flags_ |= kFlagReinitialised;
+  reinit_pending_ = false;
+}
+
+void ReplayCursor::apply_acc(const Vec3& acc) noexcept {
+  if (!plausible_acc(acc)) return reject(stats_.implausible_acc);
+  if (reinit_pending_ && acc.norm() > 1e-6) reinitialise(acc);
+  estimator_.update_acc(acc);
+  collect_flags();
+}
+
+void ReplayCursor::apply_mag(const Vec3& mag) noexcept {
+  if (!plausible_mag(mag)) return reject(stats_.implausible_mag);
+  estimator_.update_mag(mag);
+  collect_flags();
+}
+
+ReplayStatistics ReplayCursor::statistics() const noexcept {
+  ReplayStatistics out = stats_;
+  replay_detail::add_counts(out.diagnostics, estimator_.diagnostics());
+  out.diagnostics.last_flags = estimator_.diagnostics().last_flags;
+  out.diagnostics.rejected_gyr += out.implausible_gyr;
+  out.diagnostics.rejected_acc += out.implausible_acc;
+  out.diagnostics.rejected_mag += out.implausible_mag;
+  return out;
 }
 
 ReplayCursor::Stream ReplayCursor::next_stream() const noexcept {
@@ -54,30 +122,32 @@ bool ReplayCursor::next(EstimateSample& out) noexcept {
     if (s == Stream::kAcc) {
       const TriadSample& sample = recording_.acc[acc_index_++];
       advance_to(sample.t_ns);
-      estimator_.update_acc(sample.v);
+      apply_acc(sample.v);
     } else {
       const TriadSample& sample = recording_.mag[mag_index_++];
       advance_to(sample.t_ns);
-      estimator_.update_mag(sample.v);
+      apply_mag(sample.v);
     }
-    collect_flags();
   }
 
-  // 2. The gyro sample: propagate up to it with the previous rate, then hold the new one.
+  // 2. The gyro sample: propagate up to it with the previous rate, then hold the new one (an
+  //    implausible one is not held: the previous rate stays).
   const TriadSample& gyr = recording_.gyr[gyr_index_++];
   advance_to(gyr.t_ns);
-  held_gyr_ = gyr.v;
-  have_gyr_ = true;
+  if (plausible_gyr(gyr.v)) {
+    held_gyr_ = gyr.v;
+    have_gyr_ = true;
+  } else {
+    reject(stats_.implausible_gyr);
+  }
 
   // 3. Events at the same timestamp, accelerometer before magnetometer, so the output is taken
   //    "after all events at that time".
   while (acc_index_ < recording_.acc.size() && recording_.acc[acc_index_].t_ns == gyr.t_ns) {
-    estimator_.update_acc(recording_.acc[acc_index_++].v);
-    collect_flags();
+    apply_acc(recording_.acc[acc_index_++].v);
   }
   while (mag_index_ < recording_.mag.size() && recording_.mag[mag_index_].t_ns == gyr.t_ns) {
-    estimator_.update_mag(recording_.mag[mag_index_++].v);
-    collect_flags();
+    apply_mag(recording_.mag[mag_index_++].v);
   }
 
   out.t_ns = gyr.t_ns;
@@ -89,12 +159,13 @@ bool ReplayCursor::next(EstimateSample& out) noexcept {
 }
 
 std::vector<EstimateSample> replay(const ImuRecording& recording, AttitudeEstimator& estimator,
-                                   const ReplayOptions& options) {
+                                   const ReplayOptions& options, ReplayStatistics* statistics) {
   std::vector<EstimateSample> out;
   out.reserve(recording.gyr.size());
   ReplayCursor cursor(recording, estimator, options);
   EstimateSample sample;
   while (cursor.next(sample)) out.push_back(sample);
+  if (statistics != nullptr) *statistics = cursor.statistics();
   return out;
 }
 
@@ -113,9 +184,16 @@ std::int64_t saturating_add(std::int64_t a, std::int64_t b) {
 // Centred moving average of |ω − bias| over kMotionSmoothingS, compared with the threshold.
 std::vector<bool> moving_mask(const std::vector<TriadSample>& gyr, const Vec3& bias,
                               double threshold) {
+  // Implausible samples (plausibility.hpp) add neither to the sum nor to the count, so one
+  // spike cannot mark its neighbourhood as motion nor poison the sums after it.
   const std::size_t n = gyr.size();
   std::vector<double> prefix(n + 1, 0.0);
-  for (std::size_t k = 0; k < n; ++k) prefix[k + 1] = prefix[k] + (gyr[k].v - bias).norm();
+  std::vector<std::size_t> counted(n + 1, 0);
+  for (std::size_t k = 0; k < n; ++k) {
+    const bool use = plausible_gyr(gyr[k].v);
+    prefix[k + 1] = prefix[k] + (use ? (gyr[k].v - bias).norm() : 0.0);
+    counted[k + 1] = counted[k] + (use ? 1 : 0);
+  }
   const std::int64_t half_ns = s_to_ns(0.5 * kMotionSmoothingS);
   std::vector<bool> moving(n, false);
   std::size_t lo = 0;
@@ -127,7 +205,8 @@ std::vector<bool> moving_mask(const std::vector<TriadSample>& gyr, const Vec3& b
     if (lo > k) lo = k;
     if (hi < k + 1) hi = k + 1;
     while (hi < n && gyr[hi].t_ns <= t_hi) ++hi;
-    const double mean = (prefix[hi] - prefix[lo]) / static_cast<double>(hi - lo);
+    const std::size_t count = counted[hi] - counted[lo];
+    const double mean = count > 0 ? (prefix[hi] - prefix[lo]) / static_cast<double>(count) : 0.0;
     moving[k] = mean > threshold;
   }
   return moving;
@@ -192,7 +271,7 @@ std::vector<MotionInterval> detect_motion(const ImuRecording& recording,
   Vec3 sum = Vec3::Zero();
   std::size_t count = 0;
   for (std::size_t k = 0; k < recording.gyr.size(); ++k) {
-    if (moving[k]) continue;
+    if (moving[k] || !plausible_gyr(recording.gyr[k].v)) continue;
     sum += recording.gyr[k].v;
     ++count;
   }

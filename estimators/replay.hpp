@@ -18,15 +18,25 @@
 //   (no output would reflect them). A recording without gyro samples gives no output.
 // - The driver never calls est.reset(): the caller sets the initial attitude and bias
 //   (initialisation.hpp) before replaying.
-// - Gaps are not special: a gap of any length is one update_gyr step with the held rate (the
-//   estimator's own dt checks may flag it).
+// - Implausible samples (plausibility.hpp: non-finite, or beyond any MEMS sensor) never reach
+//   the estimator: an implausible gyro sample is not held (the previous rate stays held, its
+//   output is still produced), an implausible accelerometer or magnetometer sample is skipped.
+//   Each is counted in ReplayStatistics and flagged kFlagImplausible.
+// - A step longer than ReplayOptions::max_gap_s (default kMaxGapS) is a gap: it is not
+//   propagated (a rate held that long is no data), and at the first plausible accelerometer
+//   sample after it the estimator is re-initialised: reset() with the tilt of that sample, the
+//   heading of the attitude before the gap and the bias before the gap (the heading is then
+//   corrected by the magnetometer as at start-up). Counted and flagged kFlagGap and
+//   kFlagReinitialised. Shorter steps are one update_gyr step with the held rate.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
 #include <vector>
 
+#include "estimators/diagnostics.hpp"
 #include "estimators/estimator.hpp"
+#include "estimators/plausibility.hpp"
 #include "estimators/recording.hpp"
 #include "estimators/types.hpp"
 
@@ -44,6 +54,19 @@ struct ReplayOptions {
   /// Record the estimator's diagnostic flags (OR of last_flags after every update call since the
   /// previous output). When false, every EstimateSample::flags is 0.
   bool record_flags = true;
+  /// Steps longer than this (s) are gaps: not propagated, re-initialised after (file comment).
+  double max_gap_s = kMaxGapS;
+};
+
+/// What the driver did besides feeding samples, and the estimator's diagnostics summed over
+/// every re-initialisation (reset() clears the estimator's own) plus the driver's rejections.
+struct ReplayStatistics {
+  std::uint64_t implausible_gyr = 0;
+  std::uint64_t implausible_acc = 0;
+  std::uint64_t implausible_mag = 0;
+  std::uint64_t gaps = 0;               // steps longer than max_gap_s
+  std::uint64_t reinitialisations = 0;  // resets after a gap
+  Diagnostics diagnostics;
 };
 
 /// Streaming form of replay(): yields one EstimateSample per gyro sample, in order. Holds
@@ -60,12 +83,19 @@ class ReplayCursor {
   /// Gyro samples already emitted.
   std::size_t emitted() const noexcept { return gyr_index_; }
 
+  /// The statistics so far (diagnostics include the estimator's current ones).
+  ReplayStatistics statistics() const noexcept;
+
  private:
   enum class Stream { kGyr, kAcc, kMag, kNone };
 
   Stream next_stream() const noexcept;
   void advance_to(std::int64_t t_ns) noexcept;
   void collect_flags() noexcept;
+  void apply_acc(const Vec3& acc) noexcept;
+  void apply_mag(const Vec3& mag) noexcept;
+  void reinitialise(const Vec3& acc) noexcept;
+  void reject(std::uint64_t& counter) noexcept;
 
   const ImuRecording& recording_;
   AttitudeEstimator& estimator_;
@@ -78,12 +108,15 @@ class ReplayCursor {
   std::int64_t state_t_ns_ = 0;
   Vec3 held_gyr_ = Vec3::Zero();
   std::uint32_t flags_ = 0;
+  bool reinit_pending_ = false;
+  ReplayStatistics stats_;  // diagnostics: the estimator's before the last reset plus rejections
 };
 
 /// Replays the whole recording (see the file comment). The output is reserved once
 /// (recording.gyr.size() samples); nothing else is allocated.
 std::vector<EstimateSample> replay(const ImuRecording& recording, AttitudeEstimator& estimator,
-                                   const ReplayOptions& options = {});
+                                   const ReplayOptions& options = {},
+                                   ReplayStatistics* statistics = nullptr);
 
 /// A motion interval [start_ns, end_ns] on the gyro clock: start is the first and end the last
 /// gyro sample classified as moving.

@@ -15,9 +15,9 @@ namespace {
 using namespace std::string_view_literals;
 
 constexpr std::array kTopKeys{"turntable"sv, "module"sv, "mounting"sv};
-constexpr std::array kTurntableKeys{"port"sv,          "device"sv,
-                                    "axis"sv,          "degrees_per_microstep"sv,
-                                    "max_speed_dps"sv, "max_accel_dps2"sv};
+constexpr std::array kTurntableKeys{
+    "port"sv,          "device"sv,         "axis"sv,      "degrees_per_microstep"sv,
+    "max_speed_dps"sv, "max_accel_dps2"sv, "checksums"sv, "alerts"sv};
 constexpr std::array kModuleKeys{"port"sv, "free_bytes"sv};
 constexpr std::array kMountingKeys{"radius_m"sv, "orientation"sv};
 
@@ -74,6 +74,10 @@ class RigParser {
     if (const toml::node* m = t.get("degrees_per_microstep")) {
       out.degrees_per_microstep = positive(*m, "'turntable.degrees_per_microstep'");
     }
+    if (const toml::node* c = t.get("checksums")) {
+      out.checksums = in_.boolean(*c, "'turntable.checksums'");
+    }
+    if (const toml::node* a = t.get("alerts")) out.alerts = in_.boolean(*a, "'turntable.alerts'");
     const toml::node* speed = t.get("max_speed_dps");
     const toml::node* accel = t.get("max_accel_dps2");
     if ((speed == nullptr) != (accel == nullptr)) {

@@ -25,6 +25,11 @@ struct TurntableConfig {
   int axis = 1;                 // axis number, 1…9
   double degrees_per_microstep = kDefaultDegreesPerMicrostep;
   std::optional<StageLimits> limits;  // for offline validation (`rig plan --rig`)
+  // Optional device settings (docs/turntable.md, "Older firmware"): reply checksums
+  // (`set comm.checksum 1`) and alerts (`set comm.alert 1`). Absent: the driver's default (on,
+  // with an automatic fallback when the firmware does not know them).
+  std::optional<bool> checksums;
+  std::optional<bool> alerts;
 };
 
 struct ModuleConfig {

@@ -177,6 +177,10 @@ PipelineResult analyse_recording(const module::DecodedRecording& decoded,
     a.init = runs[i].init;
     a.initial = runs[i].initial;
     a.diagnostics = runs[i].diagnostics;
+    // Samples the screening removed never reached the estimator: counted with its rejections.
+    a.diagnostics.rejected_acc += result.calibration.plausibility.acc.count;
+    a.diagnostics.rejected_mag += result.calibration.plausibility.mag.count;
+    if (result.calibration.plausibility.total() > 0) a.diagnostics.raise(est::kFlagImplausible);
     a.params = params_json(name, setup);
     a.params_fingerprint = est::params_fingerprint(name, setup);
   });

@@ -37,6 +37,7 @@
 #include "estimators/diagnostics.hpp"
 #include "estimators/initialisation.hpp"
 #include "estimators/metrics.hpp"
+#include "estimators/plausibility.hpp"
 #include "estimators/registry.hpp"
 #include "estimators/replay.hpp"
 #include "rig/analysis/allan_report.hpp"
@@ -108,6 +109,10 @@ struct CalibrationResult {
   B0Source b0_source = B0Source::kNone;
   /// gyro_bias and (with a magnetometer) mag_hard_iron, ready for db::Store::store_calibration.
   std::vector<db::NewCalibration> records;
+  /// Implausible samples (est::screen_recording; accelerometer and magnetometer ones removed)
+  /// and the gyro timing (gaps are re-initialised by the replay driver).
+  est::PlausibilityReport plausibility;
+  est::TimingReport timing;
 };
 
 /// One estimator × init mode.

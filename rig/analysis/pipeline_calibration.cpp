@@ -6,6 +6,7 @@
 
 #include "estimators/initialisation.hpp"
 #include "rig/analysis/pipeline.hpp"
+#include "rig/analysis/recording_quality.hpp"
 #include "rig/io/float_format.hpp"
 
 namespace imurig::analysis {
@@ -89,6 +90,14 @@ CalibrationResult calibrate_recording(ImuRecording& imu, const std::optional<Vec
     throw std::invalid_argument("pipeline: init_window_s and motion_threshold_dps must be > 0");
   }
   CalibrationResult c;
+  c.plausibility = est::screen_recording(imu);
+  if (imu.acc.empty()) {
+    throw PipelineError("none of the recording's accelerometer samples is plausible");
+  }
+  c.timing = est::check_sample_timing(imu);
+  if (c.timing.rate_too_low()) {
+    throw PipelineError(low_rate_message(c.timing));
+  }
   const std::int64_t t0 = imu.gyr.front().t_ns;
   const double span_s = ns_to_s(imu.gyr.back().t_ns - t0);
 

@@ -22,8 +22,8 @@ EstimatorRun run_estimator(const ImuRecording& recording, std::string_view name,
   run.initial = est::initial_state(recording, init, setup.b0_world_uT, init_window_s);
   const auto estimator = est::make_estimator(name, setup);
   estimator->reset(run.initial.q_wb, run.initial.gyro_bias_rad_s);
-  run.estimates = est::replay(recording, *estimator);
-  run.diagnostics = estimator->diagnostics();
+  run.estimates = est::replay(recording, *estimator, {}, &run.replay);
+  run.diagnostics = run.replay.diagnostics;
   return run;
 }
 

@@ -25,7 +25,8 @@ struct EstimatorRun {
   est::InitMode init = est::InitMode::kPaper;
   est::InitialState initial;
   std::vector<est::EstimateSample> estimates;  // one per gyro sample
-  est::Diagnostics diagnostics;
+  est::Diagnostics diagnostics;  // summed over re-initialisations, with the driver's rejections
+  est::ReplayStatistics replay;  // implausible samples, gaps and re-initialisations
 };
 
 /// Every estimator × init mode of `config`, in registry order then paper before aligned.

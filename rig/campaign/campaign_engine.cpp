@@ -93,6 +93,18 @@ void CampaignEngine::emit(EngineEvent event) {
   for (EngineSubscriber* s : subscribers_) s->on_event(event);
 }
 
+void CampaignEngine::note_link_recovery(const db::RunRecord& run,
+                                        const rig::module::ClientStats& before) {
+  const rig::module::ClientStats& after = module_.stats();
+  const std::uint64_t retries = after.retries - before.retries;
+  const std::uint64_t rejected = after.frames_rejected - before.frames_rejected;
+  if (retries == 0 && rejected == 0) return;
+  EngineEvent e = event_for(EngineEvent::Kind::kRecovered, &run);
+  e.reason = fmt::format("module link: {} request retries, {} damaged frames", retries, rejected);
+  e.detail = {{"link", "module"}, {"retries", retries}, {"frames_rejected", rejected}};
+  emit(e);
+}
+
 EngineEvent CampaignEngine::event_for(EngineEvent::Kind kind, const db::RunRecord* run) const {
   EngineEvent e;
   e.kind = kind;
@@ -163,6 +175,18 @@ CampaignOutcome CampaignEngine::run(const seq::Campaign& campaign, const std::st
   return run_stored(created.id, campaign);
 }
 
+void CampaignEngine::retry_run_the_policy_stopped_at(const db::CampaignRecord& record) {
+  // A campaign the failure policy stopped (an older program marked it failed) ends at a failed
+  // run; resuming it is the operator's request to try that run again,
+  // so it gets a new attempt instead of meeting the same policy at once.
+  if (record.status != db::CampaignStatus::kStopped &&
+      record.status != db::CampaignStatus::kFailed) {
+    return;
+  }
+  const auto next = store_.first_incomplete_run(record.id);
+  if (next && next->status == RunStatus::kFailed) store_.add_attempt(next->id);
+}
+
 CampaignOutcome CampaignEngine::resume(db::CampaignId id) {
   const auto record = store_.campaign(id);
   if (!record) throw EngineError(fmt::format("no campaign {} in the database", id));
@@ -170,12 +194,18 @@ CampaignOutcome CampaignEngine::resume(db::CampaignId id) {
     throw EngineError(
         fmt::format("campaign {} ({}) is already complete", record->uuid, record->name));
   }
+  if (record->rig_kind == db::RigKind::kImport) {
+    throw EngineError(
+        fmt::format("campaign {} ({}) holds imported runs (rig import), not a sequence to resume",
+                    record->uuid, record->name));
+  }
   const seq::Campaign campaign =
       seq::parse_campaign_string(record->sequence_text, record->sequence_path);
   check_devices();
   if (record->status != db::CampaignStatus::kRunning) {
     store_.set_campaign_status(id, db::CampaignStatus::kRunning, "resumed");
   }
+  retry_run_the_policy_stopped_at(*record);
   return run_stored(id, campaign);
 }
 
@@ -272,9 +302,10 @@ CampaignOutcome CampaignEngine::run_stored(db::CampaignId id, const seq::Campaig
       ++out.runs_skipped;
       continue;
     }
-    return finish(db::CampaignStatus::kFailed,
-                  fmt::format("run {} ({}) failed: {}", failed.campaign_run_number, failed.name,
-                              failed.exit_reason));
+    // The `stop` policy stops the campaign (resumable, docs/campaign.md), it does not fail it.
+    return finish(db::CampaignStatus::kStopped,
+                  fmt::format("failure policy: stop after run {} ({}) failed: {}",
+                              failed.campaign_run_number, failed.name, failed.exit_reason));
   }
   return finish(db::CampaignStatus::kComplete, "");
 }
@@ -353,8 +384,10 @@ db::RunStatus CampaignEngine::execute(const db::RunRecord& run, const seq::Campa
   // an "already exists" (the run's uuid is random on hardware, seeded in simulation).
   const std::string name = fmt::format("R{:06d}-{}", run.run_number, run.uuid.substr(0, 8));
   const auto t_record = std::chrono::steady_clock::now();
+  const rig::module::ClientStats link_before = module_.stats();
   RunCapture capture = record_run(loop_, table_, module_, campaign, index, name, options, hooks);
   times_.record_s += since(t_record);
+  note_link_recovery(run, link_before);
   // Whatever happened: the table is at rest (the recorder stopped it) and the module is not
   // recording; make sure of both on this exit path too.
   (void)table_.stop();

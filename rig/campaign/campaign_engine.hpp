@@ -93,6 +93,9 @@ class CampaignEngine {
 
   void subscribe(EngineSubscriber& subscriber) { subscribers_.push_back(&subscriber); }
   InterruptRequest& interrupts() { return interrupts_; }
+  /// Passes an event from outside the engine (a fault injector) to every subscriber, the
+  /// store's event table included; the rig time is set here.
+  void record(EngineEvent event) { emit(std::move(event)); }
 
   /// Creates the campaign in the store and runs it. Throws EngineError before anything moves when
   /// a device does not answer as expected.
@@ -108,10 +111,14 @@ class CampaignEngine {
   struct Slot;
   CampaignOutcome run_stored(db::CampaignId id, const seq::Campaign& campaign);
   void check_devices();
+  void retry_run_the_policy_stopped_at(const db::CampaignRecord& record);
   // One attempt from pending; returns the run's final status.
   db::RunStatus execute(const db::RunRecord& run, const seq::Campaign& campaign);
   db::RunStatus finish_stages(const db::RunRecord& run, bool had_fault, const std::string& reason);
   void emit(EngineEvent event);
+  // A `recovered` event when the module link needed retries or dropped frames during the run:
+  // a link fault the client recovered from still leaves a trace (docs/robustness.md).
+  void note_link_recovery(const db::RunRecord& run, const rig::module::ClientStats& before);
   EngineEvent event_for(EngineEvent::Kind kind, const db::RunRecord* run) const;
 
   rig::EventLoop& loop_;

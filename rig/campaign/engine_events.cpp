@@ -24,6 +24,10 @@ std::string_view to_string(EngineEvent::Kind kind) {
       return "run_end";
     case EngineEvent::Kind::kCampaignEnd:
       return "campaign_end";
+    case EngineEvent::Kind::kInjectedFault:
+      return "injected_fault";
+    case EngineEvent::Kind::kRecovered:
+      return "recovered";
   }
   return "?";
 }

@@ -23,6 +23,8 @@ struct EngineEvent {
     kInterruption,   // reason, detail: kind (interrupt, emergency_stop, stop, abort)
     kRunEnd,         // status, reason
     kCampaignEnd,    // status, reason
+    kInjectedFault,  // a simulated fault fired (--faults): reason, detail: fault, run
+    kRecovered,      // a link fault the drivers recovered from: reason, detail: retries, ...
   };
   Kind kind = Kind::kRunStart;
   double rig_time_s = 0.0;  // rig clock (virtual in simulation)

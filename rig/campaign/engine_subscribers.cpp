@@ -23,6 +23,12 @@ void StoreEventLog::on_event(const EngineEvent& e) {
     case EngineEvent::Kind::kCampaignEnd:
       kind = "campaign_end";
       break;
+    case EngineEvent::Kind::kInjectedFault:
+      kind = "injected_fault";
+      break;
+    case EngineEvent::Kind::kRecovered:
+      kind = "recovered";
+      break;
     default:
       return;
   }
@@ -84,6 +90,12 @@ void ConsoleProgress::on_event(const EngineEvent& e) {
       break;
     case EngineEvent::Kind::kInterruption:
       out_ << fmt::format("{}: INTERRUPTED {}\n", who, e.reason);
+      break;
+    case EngineEvent::Kind::kInjectedFault:
+      out_ << fmt::format("{}: injected fault: {}\n", who, e.reason);
+      break;
+    case EngineEvent::Kind::kRecovered:
+      out_ << fmt::format("{}: recovered: {}\n", who, e.reason);
       break;
     case EngineEvent::Kind::kRunEnd:
       out_ << fmt::format("{}: {}{}\n", who, e.status, e.reason.empty() ? "" : " — " + e.reason);

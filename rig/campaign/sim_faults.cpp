@@ -40,6 +40,32 @@ std::vector<SimFault> parse_sim_faults(std::string_view text) {
   return out;
 }
 
+std::string_view to_string(SimFault::Kind kind) {
+  switch (kind) {
+    case SimFault::Kind::kStall:
+      return "stall";
+    case SimFault::Kind::kLinkLoss:
+      return "link-loss";
+    case SimFault::Kind::kModuleReset:
+      return "module-reset";
+    case SimFault::Kind::kDisconnect:
+      return "disconnect";
+  }
+  return "?";
+}
+
+void SimFaultInjector::note_injected(const EngineEvent& trigger, const SimFault& fault) {
+  ++injected_;
+  if (!recorder_) return;
+  EngineEvent e = trigger;
+  e.kind = EngineEvent::Kind::kInjectedFault;
+  e.status.clear();
+  e.reason = "simulated " + std::string(to_string(fault.kind)) + " (--faults " +
+             std::string(to_string(fault.kind)) + ":" + std::to_string(fault.run) + ")";
+  e.detail = {{"fault", std::string(to_string(fault.kind))}, {"run", fault.run}};
+  recorder_(std::move(e));
+}
+
 SimFaultInjector::SimFaultInjector(rig::EventLoop& loop, sim::SimRig& rig,
                                    std::vector<SimFault> faults)
     : loop_(loop),
@@ -56,10 +82,12 @@ void SimFaultInjector::on_event(const EngineEvent& e) {
     const bool rotation_phase = e.kind == EngineEvent::Kind::kPhase &&
                                 e.detail.value("describe", std::string()).rfind("rotate", 0) == 0;
     const bool download = e.kind == EngineEvent::Kind::kDownload;
-    auto later = [this](auto action) {
+    auto later = [this, trigger = e, f](auto action) {
       timer_.expires_after(5s);
-      timer_.async_wait([action](const boost::system::error_code& ec) {
-        if (!ec) action();
+      timer_.async_wait([this, action, trigger, f](const boost::system::error_code& ec) {
+        if (ec) return;
+        action();
+        note_injected(trigger, f);
       });
     };
     switch (f.kind) {
@@ -78,6 +106,7 @@ void SimFaultInjector::on_event(const EngineEvent& e) {
       case SimFault::Kind::kLinkLoss:
         if (!download) continue;
         rig_.module_pipe().lose_link(2s, rig::LinkLossKind::kSilent);
+        note_injected(e, f);
         break;
     }
     done_[i] = true;

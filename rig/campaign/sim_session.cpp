@@ -10,7 +10,7 @@ SimSession::SimSession(SimSessionConfig config) : config_(std::move(config)) {
         "SimSessionConfig.storage_dir: the simulated SD card needs a place");
   }
   if (config_.time_scale > 0.0) {
-    rig::set_time_mode(rig::TimeMode::kScaledWall, config_.time_scale);
+    rig::set_paced_virtual_time(config_.time_scale);
   } else {
     rig::set_time_mode(rig::TimeMode::kVirtual);
   }
@@ -56,6 +56,7 @@ std::unique_ptr<CampaignEngine> SimSession::make_engine(db::Store& store, Engine
   auto engine = std::make_unique<CampaignEngine>(*loop_, rig_->table(), rig_->module(), store,
                                                  std::move(config));
   engine->subscribe(*faults_);
+  faults_->set_recorder([e = engine.get()](EngineEvent event) { e->record(std::move(event)); });
   return engine;
 }
 

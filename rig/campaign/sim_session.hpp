@@ -21,7 +21,7 @@ struct SimSessionConfig {
   double module_clock_ppm = 0.0;
   bool host_jitter = false;  // 1 ms + up to 3 ms on the stage line, 0.5 + 2 ms on the module's
   std::vector<SimFault> faults;
-  double time_scale = 0.0;            // 0: virtual time; > 0: scaled wall time
+  double time_scale = 0.0;            // 0: virtual time; > 0: virtual time paced at N × real time
   std::filesystem::path storage_dir;  // the simulated SD card; emptied first
 };
 

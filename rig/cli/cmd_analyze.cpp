@@ -10,9 +10,11 @@
 
 #include "db/store.hpp"
 #include "estimators/registry.hpp"
+#include "rig/analysis/recording_quality.hpp"
 #include "rig/analysis/run_estimators.hpp"
 #include "rig/analysis/stored_run.hpp"
 #include "rig/cli/commands.hpp"
+#include "rig/exchange/run_import.hpp"
 #include "rig/io/result_table.hpp"
 
 namespace imurig::cli {
@@ -44,6 +46,17 @@ io::ResultTable metrics_table() {
                           {"total_late_rmse_deg", 2}});
 }
 
+// An imported run has no engine to finish it: once analysed it is complete, as after
+// `rig import --analyze` (a run a kill left `recorded` would otherwise stay `analysed`).
+void complete_imported_run(db::Store& store, db::RunId id) {
+  const std::optional<db::RunRecord> run = store.run(id);
+  if (!run || run->status != db::RunStatus::kAnalysed) return;
+  const std::optional<db::CampaignRecord> campaign = store.campaign(run->campaign_id);
+  if (!campaign || campaign->rig_kind != db::RigKind::kImport) return;
+  store.mark_run_complete(id);
+  exchange::settle_import_campaign(store, campaign->id);
+}
+
 void run_analyze(const AnalyzeOptions& o) {
   const io::OutputFormat format = io::parse_output_format(o.format);
   if (!std::filesystem::exists(o.db)) {
@@ -73,12 +86,16 @@ void run_analyze(const AnalyzeOptions& o) {
   io::ResultTable table = metrics_table();
   for (const db::RunRecord& run : runs) {
     const analysis::StoredAnalysis a = analysis::analyse_stored_run(store, run.id, options);
+    complete_imported_run(store, run.id);
     if (a.is_static) {
       std::cerr << analysis::describe_run(run) << ": static run, " << a.noise_models.size()
                 << " noise models stored (Allan analysis)\n";
       continue;
     }
     const analysis::CalibrationResult& c = a.result.calibration;
+    for (const std::string& w : analysis::recording_quality_warnings(c.plausibility, c.timing)) {
+      std::cerr << "warning: " << analysis::describe_run(run) << ": " << w << "\n";
+    }
     std::cerr << analysis::describe_run(run) << ": " << a.analyses.size()
               << " analyses stored; rest window " << c.rest_window_s << " s, b0 from "
               << analysis::to_string(c.b0_source) << ", hard iron "

@@ -12,9 +12,11 @@
 
 #include "estimators/initialisation.hpp"
 #include "estimators/noise_model.hpp"
+#include "estimators/plausibility.hpp"
 #include "estimators/registry.hpp"
 #include "estimators/replay.hpp"
 #include "rig/analysis/hard_iron.hpp"
+#include "rig/analysis/recording_quality.hpp"
 #include "rig/analysis/run_estimators.hpp"
 #include "rig/cli/commands.hpp"
 #include "rig/io/float_format.hpp"
@@ -72,6 +74,16 @@ void run_estimate(const EstimateOptions& o) {
   if (recording.acc.empty()) {
     throw std::runtime_error(o.input +
                              ": has no accelerometer samples; every estimator needs them");
+  }
+  const est::PlausibilityReport plausibility = est::screen_recording(recording);
+  const est::TimingReport timing = est::check_sample_timing(recording);
+  if (timing.rate_too_low())
+    throw std::runtime_error(o.input + ": " + analysis::low_rate_message(timing));
+  if (recording.acc.empty()) {
+    throw std::runtime_error(o.input + ": none of the accelerometer samples is plausible");
+  }
+  for (const std::string& w : analysis::recording_quality_warnings(plausibility, timing)) {
+    std::cerr << "warning: " << o.input << ": " << w << "\n";
   }
   est::EstimatorSetup setup;
   if (!o.noise.empty()) {
@@ -152,9 +164,13 @@ void run_estimate(const EstimateOptions& o) {
   }
   row("initial_bias_rad_s", vec_text(run.initial.gyro_bias_rad_s));
   row("rejected_gyr", static_cast<std::int64_t>(run.diagnostics.rejected_gyr));
-  row("rejected_acc", static_cast<std::int64_t>(run.diagnostics.rejected_acc));
-  row("rejected_mag", static_cast<std::int64_t>(run.diagnostics.rejected_mag));
+  row("rejected_acc",
+      static_cast<std::int64_t>(run.diagnostics.rejected_acc + plausibility.acc.count));
+  row("rejected_mag",
+      static_cast<std::int64_t>(run.diagnostics.rejected_mag + plausibility.mag.count));
   row("saturated_gyr", static_cast<std::int64_t>(run.diagnostics.saturated_gyr));
+  row("implausible_samples", static_cast<std::int64_t>(plausibility.total()));
+  row("gaps", static_cast<std::int64_t>(run.replay.gaps));
   row("flags", static_cast<std::int64_t>(run.diagnostics.sticky_flags));
   row("output",
       o.output + " (" + o.output_frame + ", " + std::to_string(run.estimates.size()) + " rows)");

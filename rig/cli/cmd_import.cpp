@@ -45,9 +45,16 @@ void run_import(const ImportCliOptions& o) {
   db::Store store(o.db);
   const exchange::ImportResult r = exchange::store_import(store, options, prepared);
   std::cout << "run " << r.run.run_number << " " << r.run.uuid << "\n";
-  std::cerr << analysis::describe_run(r.run) << ": imported " << o.file << " (" << r.gyro_samples
-            << " gyro samples" << (r.truth ? ", truth stored" : ", no truth") << ") into "
-            << (r.new_campaign ? "new " : "") << "campaign " << r.campaign << "\n";
+  if (r.reused) {
+    std::cerr << analysis::describe_run(r.run) << ": " << o.file
+              << " is already stored (same bytes, CRC-32 and size) as this run, status "
+              << db::to_string(r.run.status) << "; not stored again\n";
+    if (!o.analyze || r.run.status == db::RunStatus::kComplete) return;
+  } else {
+    std::cerr << analysis::describe_run(r.run) << ": imported " << o.file << " (" << r.gyro_samples
+              << " gyro samples" << (r.truth ? ", truth stored" : ", no truth") << ") into "
+              << (r.new_campaign ? "new " : "") << "campaign " << r.campaign << "\n";
+  }
   if (!o.analyze) {
     if (options.kind == db::RunKind::kRotation && !r.truth) {
       std::cerr << "  status recorded; its metrics need a truth (import again with --truth)\n";

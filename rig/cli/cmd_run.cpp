@@ -124,6 +124,8 @@ std::unique_ptr<Rig> open_rig(const RigOptions& o, const std::filesystem::path& 
   dc.device = cfg.turntable.device;
   dc.axis = cfg.turntable.axis;
   dc.degrees_per_microstep = cfg.turntable.degrees_per_microstep;
+  if (cfg.turntable.checksums) dc.checksums = *cfg.turntable.checksums;
+  if (cfg.turntable.alerts) dc.alerts = *cfg.turntable.alerts;
   r->table = std::make_unique<rig::zaber::ZaberDriver>(*r->loop, *r->table_stream, dc);
   r->module = std::make_unique<rig::module::ModuleClient>(*r->loop, *r->module_stream);
   r->config.rig_kind = o.time_scale > 0 ? db::RigKind::kSimulation : db::RigKind::kHardware;
@@ -183,14 +185,20 @@ void run_campaign(const RunOptions& o) {
 }
 
 db::CampaignRecord find_campaign(db::Store& store, const std::string& spec) {
+  // Import campaigns (rig import) have no sequence to run: never resumed (docs/robustness.md).
   if (spec.empty() || spec == "last") {
     for (const auto& c : store.campaigns()) {
-      if (c.status != db::CampaignStatus::kComplete) return c;
+      if (c.status != db::CampaignStatus::kComplete && c.rig_kind != db::RigKind::kImport) return c;
     }
     throw std::runtime_error(store.database().path().string() + ": no campaign left to resume");
   }
   const auto c = store.campaign_by_uuid_prefix(spec);
   if (!c) throw std::runtime_error("no campaign with a uuid starting '" + spec + "'");
+  if (c->rig_kind == db::RigKind::kImport) {
+    throw std::runtime_error("campaign " + c->uuid + " (" + c->name +
+                             ") holds imported runs (rig import): there is nothing to resume; "
+                             "analyse its runs with `rig analyze RUN`");
+  }
   return *c;
 }
 

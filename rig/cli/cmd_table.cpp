@@ -104,12 +104,14 @@ SimSetup sim_setup(const rig::SimTarget& target, const TableOptions& o) {
       s.stage.faults.drop_reply_rate = v;
     } else if (key == "bad_checksum_rate") {
       s.stage.faults.bad_checksum_rate = v;
+    } else if (key == "old_firmware") {
+      s.stage.no_comm_checksum = s.stage.no_comm_alert = v != 0.0;
     } else {
       throw std::invalid_argument("--port " + rig::to_connection_string(target) + ": option '" +
                                   key +
                                   "' unknown (known: seed, baud, power_up_deg, maxspeed_dps, "
                                   "stall_at_s, stall_at_deg, wrap, drop_reply_rate, "
-                                  "bad_checksum_rate)");
+                                  "bad_checksum_rate, old_firmware)");
     }
   }
   return s;
@@ -134,6 +136,7 @@ void value_or_throw(rig::Result<void> r) {
 void run_action(rig::EventLoop& loop, ZaberDriver& driver, const TableOptions& o, Action action,
                 bool simulated) {
   const auto id = value_or_throw(driver.identify());
+  for (const std::string& note : id.fallbacks) std::cerr << "warning: " << note << "\n";
   rig::WaitOptions wait;
   wait.poll_period = std::chrono::nanoseconds(std::llround(1e9 / o.poll_hz));
   if (o.accel_dps2 &&

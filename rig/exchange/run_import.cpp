@@ -152,7 +152,67 @@ PreparedImport prepare_import(const ImportOptions& o) {
   return p;
 }
 
+namespace import_detail {
+
+db::TruthId store_import_truth(db::Store& store, db::RunId run_id, const ImportOptions& o,
+                               const TruthFile& truth) {
+  nlohmann::json summary =
+      truth.meta.contains("summary") ? truth.meta.at("summary") : nlohmann::json::object();
+  summary["imported_from"] = o.truth->filename().string();
+  if (truth.meta.contains("method")) summary["original_method"] = truth.meta.at("method");
+  db::NewTruth t;
+  t.method = "import";
+  if (truth.meta.contains("flags") && truth.meta.at("flags").is_array()) {
+    for (const auto& f : truth.meta.at("flags")) {
+      if (f.is_string()) t.flags.push_back(f.get<std::string>());
+    }
+  }
+  t.series = truth.series;
+  if (truth.meta.contains("max_deviation_deg") && truth.meta.at("max_deviation_deg").is_number()) {
+    t.max_deviation_deg = truth.meta.at("max_deviation_deg").get<double>();
+  }
+  t.summary = summary;
+  t.program_version = o.program_version;
+  return store.store_truth(run_id, t);
+}
+
+}  // namespace import_detail
+
+std::optional<db::RunRecord> find_stored_duplicate(db::Store& store, const PreparedImport& p) {
+  for (const db::RunId id :
+       store.runs_with_recording(p.crc32, static_cast<std::int64_t>(p.bytes.size()))) {
+    const std::optional<db::RecordingRecord> rec = store.load_recording(id);
+    if (rec && rec->bytes == p.bytes) return store.run(id);
+  }
+  return std::nullopt;
+}
+
+void settle_import_campaign(db::Store& store, db::CampaignId campaign) {
+  const std::optional<db::CampaignRecord> c = store.campaign(campaign);
+  if (!c || c->rig_kind != db::RigKind::kImport || c->status != db::CampaignStatus::kRunning) {
+    return;
+  }
+  store.set_campaign_status(campaign, db::CampaignStatus::kStopped,
+                            "import campaign: its runs come from rig import, nothing to resume");
+}
+
 ImportResult store_import(db::Store& store, const ImportOptions& o, const PreparedImport& p) {
+  if (std::optional<db::RunRecord> same = find_stored_duplicate(store, p)) {
+    // The same bytes are stored already (a repeated import, or one a kill interrupted): that
+    // run is reused, never a second copy (docs/robustness.md).
+    ImportResult out;
+    out.reused = true;
+    out.gyro_samples = p.gyro_samples;
+    out.campaign = same->campaign_id;
+    if (p.truth && !store.load_truth(same->id)) {
+      out.truth = import_detail::store_import_truth(store, same->id, o, *p.truth);
+    } else if (const auto t = store.load_truth(same->id)) {
+      out.truth = t->id;
+    }
+    out.run = *store.run(same->id);
+    settle_import_campaign(store, out.campaign);
+    return out;
+  }
   const std::string& file_name = p.file_name;
   const std::optional<TruthFile>& truth = p.truth;
   db::NewRecording rec;
@@ -204,28 +264,9 @@ ImportResult store_import(db::Store& store, const ImportOptions& o, const Prepar
   }
   store.mark_run_started(run_id, p.devices);
   store.store_recording(run_id, rec);
-  if (truth) {
-    nlohmann::json summary =
-        truth->meta.contains("summary") ? truth->meta.at("summary") : nlohmann::json::object();
-    summary["imported_from"] = o.truth->filename().string();
-    if (truth->meta.contains("method")) summary["original_method"] = truth->meta.at("method");
-    db::NewTruth t;
-    t.method = "import";
-    if (truth->meta.contains("flags") && truth->meta.at("flags").is_array()) {
-      for (const auto& f : truth->meta.at("flags")) {
-        if (f.is_string()) t.flags.push_back(f.get<std::string>());
-      }
-    }
-    t.series = truth->series;
-    if (truth->meta.contains("max_deviation_deg") &&
-        truth->meta.at("max_deviation_deg").is_number()) {
-      t.max_deviation_deg = truth->meta.at("max_deviation_deg").get<double>();
-    }
-    t.summary = summary;
-    t.program_version = o.program_version;
-    out.truth = store.store_truth(run_id, t);
-  }
+  if (truth) out.truth = import_detail::store_import_truth(store, run_id, o, *truth);
   out.run = *store.run(run_id);
+  settle_import_campaign(store, out.campaign);
   return out;
 }
 

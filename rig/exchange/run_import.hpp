@@ -41,6 +41,9 @@ struct ImportResult {
   bool new_campaign = false;
   std::optional<db::TruthId> truth;
   std::size_t gyro_samples = 0;
+  /// The same bytes were stored already (find_stored_duplicate): `run` is that run, nothing new
+  /// was stored except a truth it lacked.
+  bool reused = false;
 };
 
 /// The file (and truth) read, decoded and checked: everything the store needs, nothing written.
@@ -63,7 +66,18 @@ struct PreparedImport {
 /// negative rate).
 PreparedImport prepare_import(const ImportOptions& options);
 
-/// Stores a prepared import: campaign (new or existing), run, recording, truth.
+/// A stored run whose recording has exactly these bytes (CRC-32 and size select the candidates,
+/// the bytes decide), or nullopt.
+std::optional<db::RunRecord> find_stored_duplicate(db::Store& store,
+                                                   const PreparedImport& prepared);
+
+/// An import campaign is never left `running` (a bare `rig resume` would take it for an
+/// interrupted rig campaign): after each import it is `stopped`, and later imports still add to
+/// it. No-op for other campaigns.
+void settle_import_campaign(db::Store& store, db::CampaignId campaign);
+
+/// Stores a prepared import: campaign (new or existing), run, recording, truth. A recording
+/// already stored (find_stored_duplicate) is not stored again: that run is returned (reused).
 ImportResult store_import(db::Store& store, const ImportOptions& options,
                           const PreparedImport& prepared);
 

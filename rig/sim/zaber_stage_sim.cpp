@@ -463,7 +463,13 @@ struct ZaberStageSim::Impl : std::enable_shared_from_this<Impl> {
            name == "comm.checksum" || name == "system.axiscount";
   }
 
+  bool unknown_on_this_firmware(std::string_view name) const {
+    return (name == "comm.checksum" && config.no_comm_checksum) ||
+           (name == "comm.alert" && config.no_comm_alert);
+  }
+
   void get(const zc::Command& c, std::string_view name, double t) {
+    if (unknown_on_this_firmware(name)) return reject(c, zc::RejectReason::kBadCommand);
     if (device_setting(name) && c.axis != 0) return reject(c, zc::RejectReason::kDeviceOnly);
     if (name == "pos") return accept(c, std::to_string(counter_at(t)));
     if (name == "maxspeed") return accept(c, std::to_string(maxspeed));
@@ -487,6 +493,7 @@ struct ZaberStageSim::Impl : std::enable_shared_from_this<Impl> {
   }
 
   void set(const zc::Command& c, std::string_view name, std::string_view text, double t) {
+    if (unknown_on_this_firmware(name)) return reject(c, zc::RejectReason::kBadCommand);
     if (device_setting(name) && c.axis != 0) return reject(c, zc::RejectReason::kDeviceOnly);
     const auto value = zc::parse_integer(text);
     if (!value) return reject(c, zc::RejectReason::kBadData);

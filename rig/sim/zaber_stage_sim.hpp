@@ -60,9 +60,13 @@ struct ZaberStageConfig {
   int resolution = 64;                    // microsteps per step (`get resolution`)
   std::int64_t power_up_microsteps = 0;   // world position of the table at power-up
   std::int64_t home_sensor_microsteps = 0;  // world position of the home sensor (every turn)
-  bool wrap_position = false;       // report pos modulo one revolution, as cyclic rotary stages do
-  bool checksum_replies = false;    // comm.checksum at power-up
-  bool alerts = false;              // comm.alert at power-up
+  bool wrap_position = false;     // report pos modulo one revolution, as cyclic rotary stages do
+  bool checksum_replies = false;  // comm.checksum at power-up
+  bool alerts = false;            // comm.alert at power-up
+  // Older firmware: the setting is unknown, so `get`/`set comm.checksum` (`comm.alert`) answers
+  // RJ BADCOMMAND (the driver must fall back, docs/turntable.md).
+  bool no_comm_checksum = false;
+  bool no_comm_alert = false;
   std::string device_id = "60001";  // the simulator's own (no real product has this id)
   std::string serial = "1000001";
   std::string firmware = "7.38";

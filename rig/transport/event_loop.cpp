@@ -5,6 +5,11 @@
 
 namespace imurig::rig {
 
+namespace {
+// Longest sleep of a paced virtual loop before it looks at its handlers again.
+constexpr std::chrono::milliseconds kPacingSlice(20);
+}  // namespace
+
 std::size_t EventLoop::poll() {
   if (context_.stopped()) context_.restart();
   if (time_mode() == TimeMode::kVirtual) detail::fire_due_virtual_waits();
@@ -21,7 +26,14 @@ bool EventLoop::run_until(const std::function<bool()>& done, RigClock::time_poin
       // deadline, which is a timeout). With neither, nothing can ever happen.
       const auto next = detail::next_virtual_wait();
       if (!next && deadline == RigClock::time_point::max()) return done();
-      detail::advance_to(next ? std::min(*next, deadline) : deadline);
+      const RigClock::time_point target = next ? std::min(*next, deadline) : deadline;
+      // Paced virtual time: wait for the wall clock, in slices, so that work arriving meanwhile
+      // (none in a closed simulation) is still served before time moves.
+      if (const auto wait = detail::pacing_wait(target); wait.count() > 0) {
+        std::this_thread::sleep_for(std::min<std::chrono::nanoseconds>(wait, kPacingSlice));
+        continue;
+      }
+      detail::advance_to(target);
     }
   }
   // Scaled wall time: block in the reactor for at most a short slice so done() is re-checked.

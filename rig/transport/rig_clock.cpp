@@ -1,6 +1,7 @@
 #include "rig/transport/rig_clock.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <functional>
 #include <queue>
 #include <stdexcept>
@@ -12,6 +13,7 @@ namespace {
 struct ClockState {
   TimeMode mode = TimeMode::kVirtual;
   double scale = 1.0;
+  double pace = 0.0;  // virtual mode: 0 unpaced, else virtual seconds per wall second
   std::chrono::steady_clock::time_point wall_start = std::chrono::steady_clock::now();
   RigClock::time_point virtual_now{};
   // Min-heap of armed deadlines. Cancelled timers leave stale entries; jumping to one is harmless
@@ -40,9 +42,22 @@ void set_time_mode(TimeMode mode, double time_scale) {
   auto& s = state();
   s.mode = mode;
   s.scale = time_scale;
+  s.pace = 0.0;
   s.wall_start = std::chrono::steady_clock::now();
   s.virtual_now = {};
   s.deadlines = {};
+}
+
+void set_paced_virtual_time(double time_scale) {
+  if (!(time_scale > 0.0) || !std::isfinite(time_scale)) {
+    throw std::invalid_argument("paced virtual time: the time scale must be finite and > 0");
+  }
+  set_time_mode(TimeMode::kVirtual, time_scale);
+  state().pace = time_scale;
+}
+
+double virtual_pace() noexcept {
+  return state().pace;
 }
 
 TimeMode time_mode() noexcept {
@@ -77,6 +92,16 @@ std::optional<RigClock::time_point> next_deadline() {
 void advance_to(RigClock::time_point t) {
   auto& s = state();
   if (t > s.virtual_now) s.virtual_now = t;
+}
+
+std::chrono::nanoseconds pacing_wait(RigClock::time_point t) {
+  const auto& s = state();
+  if (s.mode != TimeMode::kVirtual || s.pace <= 0.0) return std::chrono::nanoseconds(0);
+  const std::chrono::duration<double, std::nano> due(
+      static_cast<double>(t.time_since_epoch().count()) / s.pace);
+  const auto elapsed = std::chrono::steady_clock::now() - s.wall_start;
+  const auto left = std::chrono::duration_cast<std::chrono::nanoseconds>(due - elapsed);
+  return std::max(left, std::chrono::nanoseconds(0));
 }
 
 }  // namespace detail

@@ -40,6 +40,16 @@ void set_time_mode(TimeMode mode, double time_scale = 1.0);
 TimeMode time_mode() noexcept;
 double time_scale() noexcept;
 
+// Virtual time paced against the wall clock, for a whole simulated rig in one process run at a
+// time scale (`rig run --sim --time-scale N`, docs/robustness.md): time_mode() is kVirtual, so
+// time stands still while handlers are ready and a timeout can only expire when nothing else
+// can happen — a loaded host slows the simulation down instead of turning into device faults.
+// An idle loop waits until the wall clock, sped up by `time_scale` (> 0, finite), reaches the next
+// deadline before jumping there, so an unloaded host still runs at N × real time.
+void set_paced_virtual_time(double time_scale);
+// The pace of virtual time (0: unpaced, jumps at once).
+double virtual_pace() noexcept;
+
 // Seconds since the clock's start, for logs and records.
 double seconds_since_start(RigClock::time_point t) noexcept;
 std::int64_t to_ns(RigClock::time_point t) noexcept;
@@ -51,6 +61,9 @@ void note_deadline(RigClock::time_point deadline);
 std::optional<RigClock::time_point> next_deadline();
 // Advances virtual time to `t` (no-op if t is not later than now).
 void advance_to(RigClock::time_point t);
+// Paced virtual time: how much longer the wall clock needs until virtual time `t` is due (zero
+// when unpaced or already late).
+std::chrono::nanoseconds pacing_wait(RigClock::time_point t);
 }  // namespace detail
 
 // How long Asio's reactor really blocks for a timer that is `d` away on RigClock: nothing in

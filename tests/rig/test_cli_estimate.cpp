@@ -168,5 +168,79 @@ TEST(CliEstimate, UnknownParameterListsTheKnownOnes) {
   fs::remove_all(dir);
 }
 
+// Every output row of an estimate file is finite (no "nan" anywhere).
+bool estimates_finite(const fs::path& estimates, std::size_t& rows) {
+  std::ifstream in(estimates);
+  std::string line;
+  std::getline(in, line);
+  rows = 0;
+  while (std::getline(in, line)) {
+    ++rows;
+    if (line.find("nan") != std::string::npos || line.find("inf") != std::string::npos) {
+      return false;
+    }
+  }
+  return rows > 0;
+}
+
+// docs/robustness.md: one gyro value of 1e200 made every row NaN; spikes of 1e3–1e100 gave
+// "the recording starts in motion". Now they are rejected, counted and warned about.
+TEST(CliEstimate, GyroSpikesAreRejectedWithAWarningAndNeverGiveNaN) {
+  const sim::SimulatedRun& run = base_run();
+  const fs::path dir = temp_dir();
+  for (const double spike : {1e3, 1e100, 1e200}) {
+    ImuRecording rec = resample(run, 100.0, true, 4);
+    rec.gyr[2000].v.y() = spike;  // 20 s into the 60 s rest
+    io::write_recording_csv(dir / "spike.csv", rec);
+    for (const char* estimator : {"dcf", "eskf"}) {
+      const Result r =
+          run_rig("estimate --input " + (dir / "spike.csv").string() + " --estimator " + estimator +
+                  " --output " + (dir / "q.csv").string());
+      ASSERT_EQ(r.exit_code, 0) << spike << " " << estimator << ": " << r.output;
+      EXPECT_NE(r.output.find("warning: "), std::string::npos) << r.output;
+      EXPECT_NE(r.output.find("1 implausible gyro samples"), std::string::npos) << r.output;
+      std::size_t rows = 0;
+      EXPECT_TRUE(estimates_finite(dir / "q.csv", rows)) << spike << " " << estimator;
+      EXPECT_EQ(rows, rec.gyr.size());
+      EXPECT_LT(worst_error_deg(dir / "q.csv", run, false), 2.0) << spike << " " << estimator;
+    }
+  }
+  fs::remove_all(dir);
+}
+
+TEST(CliEstimate, ARateBelowTheMinimumIsRefusedClearly) {
+  const sim::SimulatedRun& run = base_run();
+  const fs::path dir = temp_dir();
+  io::write_recording_csv(dir / "rec1hz.csv", resample(run, 1.0, true, 5));
+  const Result r = run_rig("estimate --input " + (dir / "rec1hz.csv").string() +
+                           " --estimator pcf --output " + (dir / "q.csv").string());
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("rec1hz.csv"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("below the accepted 10 Hz"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "q.csv"));
+  fs::remove_all(dir);
+}
+
+TEST(CliEstimate, AHugeGapIsWarnedAboutAndTheFilterReinitialised) {
+  const sim::SimulatedRun& run = base_run();
+  const fs::path dir = temp_dir();
+  ImuRecording rec = resample(run, 100.0, true, 6);
+  const std::int64_t cut = s_to_ns(100.0);
+  for (auto* samples : {&rec.gyr, &rec.acc, &rec.mag}) {
+    for (TriadSample& s : *samples) {
+      if (s.t_ns >= cut) s.t_ns += s_to_ns(1e6);
+    }
+  }
+  io::write_recording_csv(dir / "gap.csv", rec);
+  const Result r = run_rig("estimate --input " + (dir / "gap.csv").string() +
+                           " --estimator eskf --output " + (dir / "q.csv").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("1 gaps longer than 1 s"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("re-initialised"), std::string::npos) << r.output;
+  std::size_t rows = 0;
+  EXPECT_TRUE(estimates_finite(dir / "q.csv", rows));
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace imurig

@@ -22,6 +22,18 @@ ParseError rig_error_of(const std::string& text) {
   return ParseError("", {}, "");
 }
 
+TEST(RigConfig, ChecksumsAndAlertsAreOptionalSwitches) {
+  const RigConfig none = parse_rig_config_string("[turntable]\ndevice = 1\n", "rig.toml");
+  EXPECT_FALSE(none.turntable.checksums.has_value());
+  EXPECT_FALSE(none.turntable.alerts.has_value());
+  const RigConfig off =
+      parse_rig_config_string("[turntable]\nchecksums = false\nalerts = false\n", "rig.toml");
+  EXPECT_EQ(off.turntable.checksums, std::optional<bool>(false));
+  EXPECT_EQ(off.turntable.alerts, std::optional<bool>(false));
+  const ParseError e = rig_error_of("[turntable]\nalerts = 1\n");
+  EXPECT_NE(std::string(e.what()).find("turntable.alerts"), std::string::npos) << e.what();
+}
+
 TEST(RigConfig, ExampleParses) {
   const RigConfig rig = parse_rig_config_file(shipped("rig.example.toml"));
   ASSERT_TRUE(rig.turntable.port.has_value());

@@ -145,6 +145,9 @@ struct StageIdentity {
   std::int64_t microsteps_per_revolution = 0;
   bool homed = false;
   StageWarnings warnings;
+  // Optional settings the device refused, with what is done instead; given by the first
+  // identify() that met them only, so a caller prints each once.
+  std::vector<std::string> fallbacks;
 };
 
 struct StageLimits {

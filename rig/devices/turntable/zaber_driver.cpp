@@ -297,23 +297,55 @@ Result<std::string> ZaberDriver::get_text(const std::string& setting, int axis) 
 
 // --- identity and limits --------------------------------------------------------------------
 
-Result<StageIdentity> ZaberDriver::identify() {
-  if (config_.checksums) {
-    auto r = request("set comm.checksum 1", 0, true);
-    if (!r) {
-      TurntableError e = r.error();
-      e.message +=
-          " (checksums are required; configure checksums = false for a device without "
-          "comm.checksum)";
+// An optional setting: true when the device took it, false when its firmware does not know it
+// (RJ BADCOMMAND, older firmware), an error for anything else (no reply, another reject).
+Result<bool> ZaberDriver::enable_optional_setting(const std::string& text) {
+  auto ex = exchange_raw(text, 0, true);
+  if (ex.ok() && !ex->reply.accepted &&
+      parse_reject_reason(ex->reply.data) == RejectReason::kBadCommand) {
+    return false;
+  }
+  auto r = checked(std::move(ex), text);
+  if (!r) return r.error();
+  return true;
+}
+
+// Reply checksums and alerts are optional (docs/turntable.md, "Older firmware"): a device that
+// does not know the setting keeps working without it, and the fallback is reported once.
+Result<void> ZaberDriver::enable_comm_settings(std::vector<std::string>& fallbacks) {
+  if (config_.checksums && !checksum_fallback_) {
+    auto on = enable_optional_setting("set comm.checksum 1");
+    if (!on) {
+      TurntableError e = on.error();
+      e.message += " (configure checksums = false for a device without comm.checksum)";
       return e;
     }
-    core_->require_checksum = true;
+    core_->require_checksum = *on;
+    if (!*on) {
+      checksum_fallback_ = true;
+      fallbacks.push_back(fmt::format(
+          "{}: 'set comm.checksum 1' answered BADCOMMAND (older firmware): requests keep their "
+          "checksums, replies are accepted without one",
+          where()));
+    }
   }
-  if (config_.alerts) {
-    auto r = request("set comm.alert 1", 0, true);
-    if (!r) return r.error();
+  if (config_.alerts && !alert_fallback_) {
+    auto on = enable_optional_setting("set comm.alert 1");
+    if (!on) return on.error();
+    if (!*on) {
+      alert_fallback_ = true;
+      fallbacks.push_back(fmt::format(
+          "{}: 'set comm.alert 1' answered BADCOMMAND (older firmware): faults are found by "
+          "polling only",
+          where()));
+    }
   }
+  return {};
+}
+
+Result<StageIdentity> ZaberDriver::identify() {
   StageIdentity id;
+  if (auto comm = enable_comm_settings(id.fallbacks); !comm) return comm.error();
   id.port = stream_.describe();
   id.device = config_.device;
   id.axis = config_.axis;

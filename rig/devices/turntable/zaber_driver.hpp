@@ -16,6 +16,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "rig/devices/turntable/turntable.hpp"
 #include "rig/devices/turntable/zaber_codec.hpp"
@@ -122,6 +123,8 @@ class ZaberDriver final : public Turntable {
   Result<std::int64_t> get_integer(const std::string& setting, int axis);
   Result<std::string> get_text(const std::string& setting, int axis);
   Result<void> ensure_identified();
+  Result<bool> enable_optional_setting(const std::string& text);
+  Result<void> enable_comm_settings(std::vector<std::string>& fallbacks);
   Result<void> motion_allowed(const std::string& what);
   Result<std::int64_t> velocity_units(double rate_dps, bool allow_zero);
   Result<void> restore_maxspeed();
@@ -153,6 +156,9 @@ class ZaberDriver final : public Turntable {
   std::optional<PositionReading> suspect_reading_;
   int polls_ = 0;
   std::string motion_text_;  // the last motion command, for messages
+  // Older firmware refused `set comm.checksum 1` / `set comm.alert 1`: not asked again.
+  bool checksum_fallback_ = false;
+  bool alert_fallback_ = false;
 };
 
 }  // namespace imurig::rig::zaber

@@ -66,6 +66,7 @@ struct CampaignRun {
   std::unique_ptr<db::Store> store;
   CampaignOutcome outcome;
   int faults_fired = 0;
+  int faults_injected = 0;  // faults that actually happened
 };
 
 inline analysis::StoredRunOptions fast_analysis() {
@@ -92,6 +93,7 @@ inline CampaignRun run_sim_campaign(const std::string& name, const std::string& 
   const seq::Campaign campaign = seq::parse_campaign_string(text, name + ".toml");
   out.outcome = engine->run(campaign, text, name + ".toml");
   out.faults_fired = session.faults().fired();
+  out.faults_injected = session.faults().injected();
   return out;
 }
 

@@ -63,6 +63,40 @@ WaitOptions with_check(TruthCheck& check) {
   return w;
 }
 
+// Older firmware answers `set comm.checksum 1` / `set comm.alert 1` with BADCOMMAND: the driver
+// falls back (checksums on requests only, polling), says so once, and keeps working.
+TEST(ZaberDriver, OlderFirmwareWithoutChecksumAndAlertSettingsStillWorks) {
+  sim::ZaberStageConfig old_firmware;
+  old_firmware.no_comm_checksum = true;
+  old_firmware.no_comm_alert = true;
+  StageBench b(old_firmware);
+  const auto id = b.driver.identify();
+  ASSERT_TRUE(id) << id.error().message;
+  ASSERT_EQ(id->fallbacks.size(), 2u);
+  EXPECT_NE(id->fallbacks[0].find("comm.checksum"), std::string::npos) << id->fallbacks[0];
+  EXPECT_NE(id->fallbacks[0].find("requests keep their checksums"), std::string::npos);
+  EXPECT_NE(id->fallbacks[1].find("comm.alert"), std::string::npos) << id->fallbacks[1];
+  EXPECT_NE(id->fallbacks[1].find("polling"), std::string::npos);
+  const auto again = b.driver.identify();
+  ASSERT_TRUE(again) << again.error().message;
+  EXPECT_TRUE(again->fallbacks.empty()) << "said once";
+  ASSERT_TRUE(b.driver.home({})) << "homing works without alerts";
+  ASSERT_TRUE(b.driver.move_revolutions(1.0, 90.0));
+  const auto end = b.driver.wait_until_idle({});
+  ASSERT_TRUE(end) << end.error().message;
+  EXPECT_EQ(end->microsteps % kTurn, 0);
+}
+
+TEST(ZaberDriver, OnlyTheSettingTheFirmwareLacksFallsBack) {
+  sim::ZaberStageConfig only_alerts_missing;
+  only_alerts_missing.no_comm_alert = true;
+  StageBench b(only_alerts_missing);
+  const auto id = b.driver.identify();
+  ASSERT_TRUE(id) << id.error().message;
+  ASSERT_EQ(id->fallbacks.size(), 1u);
+  EXPECT_NE(id->fallbacks[0].find("comm.alert"), std::string::npos);
+}
+
 TEST(ZaberDriver, IdentifiesAndReadsTheLimits) {
   StageBench b;
   const auto id = b.driver.identify();
