@@ -354,9 +354,13 @@ TEST(Mahony, FlagsDegenerateInputsAndNeverProducesNaN) {
   EXPECT_EQ(d.saturated_gyr, 1u);
   EXPECT_EQ(d.gyr_samples, 1u);
   EXPECT_NEAR(euler_zyx(f.attitude()).x(), 5.0 * kDegToRad, 1e-12);
-  f.update_gyr(Vec3(-1e300, 0.0, 0.0), 0.01);
+  f.update_gyr(Vec3(-50.0, 0.0, 0.0), 0.01);  // beyond the range, within what a gyro can read
   EXPECT_NEAR(euler_zyx(f.attitude()).z(), -5.0 * kDegToRad, 1e-9);
   EXPECT_FALSE(d.has(kFlagNonFinite));  // reset cleared the diagnostics
+  // Beyond any MEMS gyro (plausibility.hpp) it is no reading at all: rejected, not clipped.
+  f.update_gyr(Vec3(-1e300, 0.0, 0.0), 0.01);
+  EXPECT_EQ(d.last_flags, kFlagImplausible);
+  EXPECT_NEAR(euler_zyx(f.attitude()).z(), -5.0 * kDegToRad, 1e-9);
   expect_sane(f);
 
   // Reset with garbage keeps a valid state.

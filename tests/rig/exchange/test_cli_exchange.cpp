@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <cstdlib>
+#include <fstream>
 #include <string>
 
 #include "db/store.hpp"
@@ -121,6 +122,63 @@ TEST(CliExchange, ExportImportAnalyzeReproducesTheMetrics) {
   ASSERT_EQ(campaign.exit_code, 0) << campaign.output;
   EXPECT_TRUE(fs::exists(dir / "c" / "manifest.json"));
   EXPECT_TRUE(fs::exists(dir / "c" / "runs.csv"));
+  fs::remove_all(dir);
+}
+
+// docs/robustness.md, "Stuck states": an import campaign is not left running for a bare
+// `rig resume` to trip over, importing the same bytes again reuses the run (and --analyze then
+// completes a run a kill left recorded), and `rig analyze` completes an imported run.
+TEST(CliExchange, ImportStatesNeverStick) {
+  const fs::path dir = fresh_dir("cli_states");
+  const fs::path db = dir / "rig.db";
+  {
+    db::Store store(db);
+    analysis::testing::store_simulated(store, analysis::testing::turning_recording(), "rate-90",
+                                       db::RunKind::kRotation, 90.0, 2.0,
+                                       analysis::testing::kTurningRecordS);
+  }
+  ASSERT_EQ(
+      run_rig("export run 1 --db " + db.string() + " --out " + (dir / "r1").string()).exit_code, 0);
+  const fs::path db2 = dir / "imported.db";
+  const std::string samples = (dir / "r1" / "samples.csv").string();
+  const std::string truth = " --truth " + (dir / "r1" / "truth.csv").string();
+  // As if `rig import --analyze` had been killed after storing the recording.
+  ASSERT_EQ(run_rig("import " + samples + " --db " + db2.string() + truth).exit_code, 0);
+
+  const Result resume = run_rig("resume --db " + db2.string());
+  EXPECT_NE(resume.exit_code, 0);
+  EXPECT_NE(resume.output.find("no campaign left to resume"), std::string::npos) << resume.output;
+  EXPECT_EQ(resume.output.find("needs a name"), std::string::npos) << resume.output;
+
+  const Result again =
+      run_rig("import " + samples + " --db " + db2.string() + truth + " --analyze");
+  ASSERT_EQ(again.exit_code, 0) << again.output;
+  EXPECT_TRUE(again.output.starts_with("run 1 ")) << again.output;
+  EXPECT_NE(again.output.find("already stored"), std::string::npos) << again.output;
+  {
+    db::Store store(db2);
+    EXPECT_EQ(count_rows(store, "recordings"), 1);
+    EXPECT_EQ(store.run(1)->status, db::RunStatus::kComplete);
+    EXPECT_FALSE(store.load_analyses(1).empty());
+    EXPECT_EQ(store.campaign(store.run(1)->campaign_id)->status, db::CampaignStatus::kStopped);
+  }
+
+  // A leftover `recorded` import completes with `rig analyze`.
+  {
+    std::ofstream(dir / "r1" / "copy.csv") << "# another file\n"
+                                           << slurp(dir / "r1" / "samples.csv");
+  }
+  ASSERT_EQ(run_rig("import " + (dir / "r1" / "copy.csv").string() + " --db " + db2.string() +
+                    truth + " --campaign lab")
+                .exit_code,
+            0);
+  const Result analyzed = run_rig("analyze 2 --db " + db2.string());
+  ASSERT_EQ(analyzed.exit_code, 0) << analyzed.output;
+  {
+    db::Store store(db2);
+    EXPECT_EQ(store.run(2)->status, db::RunStatus::kComplete);
+    EXPECT_TRUE(store.check_invariants().empty());
+  }
   fs::remove_all(dir);
 }
 

@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include <fstream>
 #include <string>
 
 #include "db/sha256.hpp"
@@ -14,6 +15,7 @@
 #include "rig/exchange/export_files.hpp"
 #include "rig/exchange/run_export.hpp"
 #include "rig/exchange/run_import.hpp"
+#include "rig/io/text_file.hpp"
 #include "tests/rig/analysis/stored_run_fixture.hpp"
 #include "tests/rig/exchange/exchange_test_support.hpp"
 
@@ -223,11 +225,26 @@ TEST_F(ExchangeFiles, ImportWithoutTruthStaysRecordedAndAnalyzeSaysItNeedsOne) {
   } catch (const analysis::PipelineError& e) {
     EXPECT_NE(std::string(e.what()).find("has no truth"), std::string::npos) << e.what();
   }
-  // A second import into the same campaign adds a run to it.
+  // Importing the same bytes again stores no second copy: the run is reused
+  // (docs/robustness.md).
+  const std::int64_t recordings = count_rows(*store_, "recordings");
+  const ImportResult again = import_recording(*store_, o);
+  EXPECT_TRUE(again.reused);
+  EXPECT_EQ(again.run.id, first.run.id);
+  EXPECT_EQ(count_rows(*store_, "recordings"), recordings);
+  // Another file into the same campaign adds a run to it.
+  {
+    std::ofstream(out / "samples2.csv") << "# a second file\n"
+                                        << io::read_text_file(out / "samples.csv");
+  }
+  o.file = out / "samples2.csv";
   const ImportResult second = import_recording(*store_, o);
   EXPECT_FALSE(second.new_campaign);
+  EXPECT_FALSE(second.reused);
   EXPECT_EQ(second.campaign, first.campaign);
   EXPECT_EQ(second.run.campaign_run_number, 2);
+  // An import campaign is never left running (a bare `rig resume` would pick it up).
+  EXPECT_EQ(store_->campaign(first.campaign)->status, db::CampaignStatus::kStopped);
   EXPECT_TRUE(store_->check_invariants().empty());
 }
 
