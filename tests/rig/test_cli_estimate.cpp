@@ -195,7 +195,7 @@ TEST(CliEstimate, GyroSpikesAreRejectedWithAWarningAndNeverGiveNaN) {
     for (const char* estimator : {"dcf", "eskf"}) {
       const Result r =
           run_rig("estimate --input " + (dir / "spike.csv").string() + " --estimator " + estimator +
-                  " --output " + (dir / "q.csv").string());
+                  " --b0 5,8,18.5 --output " + (dir / "q.csv").string());
       ASSERT_EQ(r.exit_code, 0) << spike << " " << estimator << ": " << r.output;
       EXPECT_NE(r.output.find("warning: "), std::string::npos) << r.output;
       EXPECT_NE(r.output.find("1 implausible gyro samples"), std::string::npos) << r.output;
