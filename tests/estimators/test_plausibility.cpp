@@ -79,7 +79,7 @@ SpikedRecording with_spikes(const ImuRecording& clean, std::uint64_t seed) {
   return out;
 }
 
-bool finite_unit(const Quat& q) {
+bool spike_output_ok(const Quat& q) {
   return q.coeffs().allFinite() && std::abs(q.norm() - 1.0) < 1e-6;
 }
 
@@ -159,7 +159,7 @@ TEST_P(SpikeProperties, NoEstimatorEverOutputsNaNUnderRandomSpikes) {
     const std::vector<EstimateSample> out = replay(spiked.recording, *estimator, {}, &stats);
     ASSERT_EQ(out.size(), clean.gyr.size());
     for (const EstimateSample& e : out) {
-      ASSERT_TRUE(finite_unit(e.q_wb)) << GetParam() << " seed " << seed << " t " << e.t_ns;
+      ASSERT_TRUE(spike_output_ok(e.q_wb)) << GetParam() << " seed " << seed << " t " << e.t_ns;
       ASSERT_TRUE(e.gyro_bias.allFinite()) << GetParam() << " seed " << seed;
     }
     EXPECT_EQ(stats.implausible_gyr, spiked.gyr);
@@ -192,7 +192,7 @@ TEST_P(SpikeProperties, EveryEstimatorRejectsSpikesFedDirectly) {
   EXPECT_EQ(after.rejected_gyr, before.rejected_gyr + 1);
   EXPECT_EQ(after.rejected_acc, before.rejected_acc + 1);
   EXPECT_EQ(after.rejected_mag, before.rejected_mag + 1);
-  EXPECT_TRUE(finite_unit(estimator->attitude()));
+  EXPECT_TRUE(spike_output_ok(estimator->attitude()));
   EXPECT_TRUE(estimator->gyro_bias().allFinite());
 }
 
@@ -216,7 +216,7 @@ TEST_P(SpikeProperties, AGapBeyondTheLimitReinitialises) {
   EXPECT_EQ(stats.reinitialisations, 1u);
   EXPECT_TRUE(stats.diagnostics.has(kFlagGap));
   EXPECT_TRUE(stats.diagnostics.has(kFlagReinitialised));
-  for (const EstimateSample& e : out) ASSERT_TRUE(finite_unit(e.q_wb)) << GetParam();
+  for (const EstimateSample& e : out) ASSERT_TRUE(spike_output_ok(e.q_wb)) << GetParam();
   // Still at rest 5 s after the gap: the tilt is the truth's.
   const Quat q_after = out[1500].q_wb;
   const Quat q_true = clean_spike_run().truth[1500].q_wb;

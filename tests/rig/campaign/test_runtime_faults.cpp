@@ -15,8 +15,8 @@ namespace {
 
 using testing::kThreeShortRuns;
 
-int count_events(db::Store& store, db::CampaignId campaign, const std::string& kind,
-                 const std::string& fault = "") {
+int count_event_rows(db::Store& store, db::CampaignId campaign, const std::string& kind,
+                     const std::string& fault = "") {
   int n = 0;
   for (const db::EventRecord& e : store.events_of_campaign(campaign)) {
     if (e.kind != kind) continue;
@@ -36,7 +36,7 @@ TEST_P(InjectedFaultEvents, EveryInjectedFaultFiresAndWritesAnEventRow) {
   auto r = testing::run_sim_campaign("runtime_fault_" + fault, kThreeShortRuns, sim);
   EXPECT_EQ(r.faults_fired, 1) << spec;
   EXPECT_EQ(r.faults_injected, 1) << spec << ": the fault must really happen";
-  EXPECT_EQ(count_events(*r.store, r.outcome.campaign, "injected_fault", fault), 1)
+  EXPECT_EQ(count_event_rows(*r.store, r.outcome.campaign, "injected_fault", fault), 1)
       << spec << testing::describe_runs(*r.store, r.outcome.campaign);
   for (const db::EventRecord& e : r.store->events_of_campaign(r.outcome.campaign)) {
     if (e.kind != "injected_fault") continue;
@@ -146,7 +146,7 @@ TEST(RuntimeFaults, ALoadedHostDoesNotTurnIntoDeviceTimeoutsAtTimeScale100) {
   const CampaignOutcome out =
       engine->run(seq::parse_campaign_string(text, "smoke.toml"), text, "smoke.toml");
   EXPECT_EQ(out.status, db::CampaignStatus::kComplete) << out.reason;
-  EXPECT_EQ(count_events(store, out.campaign, "fault"), 0)
+  EXPECT_EQ(count_event_rows(store, out.campaign, "fault"), 0)
       << testing::describe_runs(store, out.campaign);
   const auto runs = store.runs_of_campaign(out.campaign);
   ASSERT_EQ(runs.size(), 1u) << testing::describe_runs(store, out.campaign);
