@@ -29,7 +29,7 @@ SimSession::SimSession(SimSessionConfig config) : config_(std::move(config)) {
   sim::claim_sd_card_dir(config_.storage_dir, config_.storage_option);
   sim::clear_sd_card(config_.storage_dir);
   if (config_.time_scale > 0.0) {
-    rig::set_time_mode(rig::TimeMode::kScaledWall, config_.time_scale);
+    rig::set_paced_virtual_time(config_.time_scale);
   } else {
     rig::set_time_mode(rig::TimeMode::kVirtual);
   }
@@ -74,6 +74,7 @@ std::unique_ptr<CampaignEngine> SimSession::make_engine(db::Store& store, Engine
   auto engine = std::make_unique<CampaignEngine>(*loop_, rig_->table(), rig_->module(), store,
                                                  std::move(config));
   engine->subscribe(*faults_);
+  faults_->set_recorder([e = engine.get()](EngineEvent event) { e->record(std::move(event)); });
   return engine;
 }
 

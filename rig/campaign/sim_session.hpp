@@ -23,7 +23,7 @@ struct SimSessionConfig {
   double module_clock_ppm = 0.0;
   bool host_jitter = false;  // 1 ms + up to 3 ms on the stage line, 0.5 + 2 ms on the module's
   std::vector<SimFault> faults;
-  double time_scale = 0.0;  // 0: virtual time; else scaled wall time, kMinTimeScale..kMaxTimeScale
+  double time_scale = 0.0;  // 0: virtual time; > 0: virtual time paced at N × real time
   /// The simulated SD card (rig/sim/module/sd_card_dir.hpp: new, empty, marked, or only card
   /// files); its card files are removed first, nothing else in it is touched.
   std::filesystem::path storage_dir;
