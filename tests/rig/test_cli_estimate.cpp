@@ -170,13 +170,13 @@ bool estimates_finite(const fs::path& estimates, std::size_t& rows) {
 // "the recording starts in motion". Now they are rejected, counted and warned about.
 TEST(CliEstimate, GyroSpikesAreRejectedWithAWarningAndNeverGiveNaN) {
   const sim::SimulatedRun& run = base_run();
-  const fs::path dir = temp_dir();
+  const fs::path dir = ::imurig::test::scratch_dir("rig_cli_estimate");
   for (const double spike : {1e3, 1e100, 1e200}) {
     ImuRecording rec = resample(run, 100.0, true, 4);
     rec.gyr[2000].v.y() = spike;  // 20 s into the 60 s rest
     io::write_recording_csv(dir / "spike.csv", rec);
     for (const char* estimator : {"dcf", "eskf"}) {
-      const Result r =
+      const RigResult r =
           run_rig("estimate --input " + (dir / "spike.csv").string() + " --estimator " + estimator +
                   " --b0 5,8,18.5 --output " + (dir / "q.csv").string());
       ASSERT_EQ(r.exit_code, 0) << spike << " " << estimator << ": " << r.output;
@@ -193,10 +193,10 @@ TEST(CliEstimate, GyroSpikesAreRejectedWithAWarningAndNeverGiveNaN) {
 
 TEST(CliEstimate, ARateBelowTheMinimumIsRefusedClearly) {
   const sim::SimulatedRun& run = base_run();
-  const fs::path dir = temp_dir();
+  const fs::path dir = ::imurig::test::scratch_dir("rig_cli_estimate");
   io::write_recording_csv(dir / "rec1hz.csv", resample(run, 1.0, true, 5));
-  const Result r = run_rig("estimate --input " + (dir / "rec1hz.csv").string() +
-                           " --estimator pcf --output " + (dir / "q.csv").string());
+  const RigResult r = run_rig("estimate --input " + (dir / "rec1hz.csv").string() +
+                              " --estimator pcf --output " + (dir / "q.csv").string());
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.output.find("rec1hz.csv"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("below the accepted 10 Hz"), std::string::npos) << r.output;
@@ -206,7 +206,7 @@ TEST(CliEstimate, ARateBelowTheMinimumIsRefusedClearly) {
 
 TEST(CliEstimate, AHugeGapIsWarnedAboutAndTheFilterReinitialised) {
   const sim::SimulatedRun& run = base_run();
-  const fs::path dir = temp_dir();
+  const fs::path dir = ::imurig::test::scratch_dir("rig_cli_estimate");
   ImuRecording rec = resample(run, 100.0, true, 6);
   const std::int64_t cut = s_to_ns(100.0);
   for (auto* samples : {&rec.gyr, &rec.acc, &rec.mag}) {
@@ -215,8 +215,8 @@ TEST(CliEstimate, AHugeGapIsWarnedAboutAndTheFilterReinitialised) {
     }
   }
   io::write_recording_csv(dir / "gap.csv", rec);
-  const Result r = run_rig("estimate --input " + (dir / "gap.csv").string() +
-                           " --estimator eskf --output " + (dir / "q.csv").string());
+  const RigResult r = run_rig("estimate --input " + (dir / "gap.csv").string() +
+                              " --estimator eskf --output " + (dir / "q.csv").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("1 gaps longer than 1 s"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("re-initialised"), std::string::npos) << r.output;

@@ -134,12 +134,12 @@ TEST(CliExchange, ImportStatesNeverStick) {
   // As if `rig import --analyze` had been killed after storing the recording.
   ASSERT_EQ(run_rig("import " + samples + " --db " + db2.string() + truth).exit_code, 0);
 
-  const Result resume = run_rig("resume --db " + db2.string());
+  const RigResult resume = run_rig("resume --db " + db2.string());
   EXPECT_NE(resume.exit_code, 0);
   EXPECT_NE(resume.output.find("no campaign left to resume"), std::string::npos) << resume.output;
   EXPECT_EQ(resume.output.find("needs a name"), std::string::npos) << resume.output;
 
-  const Result again =
+  const RigResult again =
       run_rig("import " + samples + " --db " + db2.string() + truth + " --analyze");
   ASSERT_EQ(again.exit_code, 0) << again.output;
   EXPECT_TRUE(again.output.starts_with("run 1 ")) << again.output;
@@ -161,7 +161,7 @@ TEST(CliExchange, ImportStatesNeverStick) {
                     truth + " --campaign lab")
                 .exit_code,
             0);
-  const Result analyzed = run_rig("analyze 2 --db " + db2.string());
+  const RigResult analyzed = run_rig("analyze 2 --db " + db2.string());
   ASSERT_EQ(analyzed.exit_code, 0) << analyzed.output;
   {
     db::Store store(db2);
