@@ -69,12 +69,18 @@ std::optional<EllipsoidStart> direct_fit(std::span<const Vec3> points, const Fra
   if (!c_inverse) return std::nullopt;
   const std::optional<dense::GeneralEigen> eig = dense::general_eigen(*c_inverse * reduced);
   if (!eig) return std::nullopt;
+  // The ellipsoid's eigenvalue is the one positive eigenvalue; for points exactly on an ellipsoid
+  // it is zero (M v = 0), and rounding, whose sign and size depend on the compiler's operation
+  // order, may leave it slightly negative or with a tiny imaginary part. Both are judged against
+  // the largest |λ|; ellipsoid_of() then checks that the quadric really is an ellipsoid.
+  const double scale = eig->values.cwiseAbs().maxCoeff();
+  const double rounding = 1e-9 * scale;
   int best = -1;
   for (int i = 0; i < 6; ++i) {
-    if (std::abs(eig->values(i).imag()) > 0.0) continue;
+    if (std::abs(eig->values(i).imag()) > rounding) continue;
     if (best < 0 || eig->values(i).real() > eig->values(best).real()) best = i;
   }
-  if (best < 0 || !(eig->values(best).real() > 0.0)) return std::nullopt;
+  if (best < 0 || !(eig->values(best).real() > -rounding)) return std::nullopt;
   Vec10 v;
   v.head<6>() = eig->vectors.col(best).real();
   v.tail<4>() = t * v.head<6>();
