@@ -17,22 +17,15 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/support/rig_cli.hpp"
+
 namespace imurig::robustness_test {
 
 namespace fs = std::filesystem;
 
-struct RigResult {
-  int exit_code = -1;
-  std::string out;  // stdout
-  std::string err;  // stderr
-};
-
-inline std::string read_all(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using ::imurig::test::RigResult;
+using ::imurig::test::run_rig;
+using ::imurig::test::slurp;
 
 inline void write_all(const fs::path& p, const std::string& text) {
   std::ofstream out(p, std::ios::binary | std::ios::trunc);
@@ -60,33 +53,12 @@ class ScratchDirCleanup : public ::testing::Environment {
 inline ::testing::Environment* const kScratchDirCleanup =
     ::testing::AddGlobalTestEnvironment(new ScratchDirCleanup);
 
-/// A fresh, empty directory for one test (under the system's temporary directory).
+/// A fresh, empty directory for one test, made by mkdtemp: only directories made here are removed
+/// when the tests end.
 inline fs::path scratch_dir(const std::string& tag) {
-  const fs::path d =
-      fs::temp_directory_path() / ("imurig_robust_" + tag + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
+  const fs::path d = ::imurig::test::fresh_scratch_dir("imurig_robust_" + tag);
   scratch_dirs().push_back(d);
   return d;
-}
-
-/// `rig ARGS` through the shell (ARGS is shell text: quote paths with spaces yourself); `prefix`
-/// goes before the executable (e.g. "cd DIR &&" or "timeout 20").
-inline RigResult run_rig(const std::string& args, const std::string& prefix = "") {
-  static int counter = 0;
-  const fs::path base =
-      fs::temp_directory_path() /
-      ("imurig_robust_out_" + std::to_string(::getpid()) + "_" + std::to_string(++counter));
-  const std::string command = prefix + " " + std::string(IMURIG_RIG_EXE) + " " + args + " > " +
-                              base.string() + ".out 2> " + base.string() + ".err";
-  const int status = std::system(command.c_str());
-  RigResult r;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  r.out = read_all(base.string() + ".out");
-  r.err = read_all(base.string() + ".err");
-  fs::remove(base.string() + ".out");
-  fs::remove(base.string() + ".err");
-  return r;
 }
 
 /// Every regular file below `dir` (relative path → content): compare before and after.
@@ -94,7 +66,7 @@ inline std::map<std::string, std::string> tree_of(const fs::path& dir) {
   std::map<std::string, std::string> files;
   if (!fs::exists(dir)) return files;
   for (const auto& e : fs::recursive_directory_iterator(dir)) {
-    if (e.is_regular_file()) files[fs::relative(e.path(), dir).generic_string()] = read_all(e);
+    if (e.is_regular_file()) files[fs::relative(e.path(), dir).generic_string()] = slurp(e);
   }
   return files;
 }

@@ -52,7 +52,7 @@ TEST(DataSafetySdCard, RunRefusesAFileAsTheCard) {
   EXPECT_TRUE(contains(r.err, (dir / "card").string() + ": exists and is not a directory"))
       << r.err;
   EXPECT_TRUE(fs::is_regular_file(dir / "card"));
-  EXPECT_EQ(read_all(dir / "card"), "a file, not a folder\n");
+  EXPECT_EQ(slurp(dir / "card"), "a file, not a folder\n");
 }
 
 TEST(DataSafetySdCard, TheDefaultCardBesideTheDatabaseIsCheckedToo) {
@@ -62,7 +62,7 @@ TEST(DataSafetySdCard, TheDefaultCardBesideTheDatabaseIsCheckedToo) {
   const RigResult r = run_rig(smoke_run(dir / "v.db", ""));
   EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
   EXPECT_TRUE(contains(r.err, (dir / "v.db.sim-sd").string())) << r.err;
-  EXPECT_EQ(read_all(dir / "v.db.sim-sd" / "notes.txt"), "mine\n");
+  EXPECT_EQ(slurp(dir / "v.db.sim-sd" / "notes.txt"), "mine\n");
 }
 
 TEST(DataSafetySdCard, AMarkedCardIsReusedAndOnlyItsCardFilesAreRemoved) {
@@ -77,8 +77,8 @@ TEST(DataSafetySdCard, AMarkedCardIsReusedAndOnlyItsCardFilesAreRemoved) {
   write_all(sd / "NOTES.TXT", "mine too\n");
   r = run_rig(smoke_run(dir / "b.db", "--sd-dir " + sd.string()));
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
-  EXPECT_EQ(read_all(sd / "notes.txt"), "mine\n");
-  EXPECT_EQ(read_all(sd / "NOTES.TXT"), "mine too\n");
+  EXPECT_EQ(slurp(sd / "notes.txt"), "mine\n");
+  EXPECT_EQ(slurp(sd / "NOTES.TXT"), "mine too\n");
   EXPECT_TRUE(fs::exists(sd / "R0000001.IMR"));  // the new campaign's first recording
 }
 
@@ -102,7 +102,7 @@ TEST(DataSafetySdCard, ResumeRefusesAFolderOfTheUsers) {
     db::NewCampaign c;
     c.name = "smoke";
     c.sequence_path = "smoke.toml";
-    c.sequence_text = read_all(fs::path(IMURIG_SEQUENCES_DIR) / "smoke.toml");
+    c.sequence_text = slurp(fs::path(IMURIG_SEQUENCES_DIR) / "smoke.toml");
     c.program_version = "test";
     db::NewRun run;
     run.name = "smoke-90dps";
@@ -149,7 +149,7 @@ TEST(DataSafetySdCard, RigModuleDeletesOnlyTheCardsOwnFiles) {
   r = run_rig(module + "delete r1");
   EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
   EXPECT_FALSE(fs::exists(dir / "sd" / "R0000001.IMR"));
-  EXPECT_EQ(read_all(dir / "sd" / "NOTES.TXT"), "mine\n");
+  EXPECT_EQ(slurp(dir / "sd" / "NOTES.TXT"), "mine\n");
 }
 
 TEST(DataSafetyOut, ModulePullLeavesTheUsersPartAndTmpFilesAlone) {
@@ -161,8 +161,8 @@ TEST(DataSafetyOut, ModulePullLeavesTheUsersPartAndTmpFilesAlone) {
   const RigResult r = run_rig(module + "pull r1 --out " + (dir / "r1.imr").string());
   EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
   EXPECT_TRUE(fs::is_regular_file(dir / "r1.imr"));
-  EXPECT_EQ(read_all(dir / "r1.imr.part"), "my part\n");
-  EXPECT_EQ(read_all(dir / "r1.imr.tmp"), "my tmp\n");
+  EXPECT_EQ(slurp(dir / "r1.imr.part"), "my part\n");
+  EXPECT_EQ(slurp(dir / "r1.imr.tmp"), "my tmp\n");
 }
 
 TEST(DataSafetyOut, ExportWithoutForceRefusesAFolderWithFiles) {
@@ -222,7 +222,7 @@ TEST(DataSafetyOut, ExportToAFileIsRefused) {
                               (dir / "out").string());
   EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
   EXPECT_TRUE(contains(r.err, "exists and is not a directory")) << r.err;
-  EXPECT_EQ(read_all(dir / "out"), "mine\n");
+  EXPECT_EQ(slurp(dir / "out"), "mine\n");
 }
 
 TEST(DataSafetyOut, ReportRefusesAFolderOfTheUsers) {
@@ -247,7 +247,7 @@ TEST(DataSafetyOut, ReportRewritesItsOwnFolderAndKeepsWhatTheUserAdded) {
   write_all(out / "my-notes.md", "my comments on the report\n");
   r = run_rig(args);
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
-  EXPECT_EQ(read_all(out / "my-notes.md"), "my comments on the report\n");
+  EXPECT_EQ(slurp(out / "my-notes.md"), "my comments on the report\n");
   EXPECT_TRUE(fs::is_regular_file(out / "index.html"));
 }
 
@@ -276,7 +276,7 @@ TEST(DataSafetyDb, ATextFileGivenAsTheDatabaseIsLeftAlone) {
   EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
   r = run_rig("query runs --db " + (dir / "notes.txt").string());
   EXPECT_NE(r.exit_code, 0) << r.out << r.err;
-  EXPECT_EQ(read_all(dir / "notes.txt"), "not a database\n");
+  EXPECT_EQ(slurp(dir / "notes.txt"), "not a database\n");
   EXPECT_EQ(tree_of(dir).size(), 1u);  // no -wal, -shm or card beside it
 }
 
@@ -301,8 +301,8 @@ TEST(DataSafetyRules, AtomicWritesNeverReuseAnExistingTemporaryName) {
   const fs::path dir = scratch_dir("tmpname");
   write_all(dir / "out.csv.tmp", "mine\n");
   io::write_text_file(dir / "out.csv", "a,b\n1,2\n");
-  EXPECT_EQ(read_all(dir / "out.csv"), "a,b\n1,2\n");
-  EXPECT_EQ(read_all(dir / "out.csv.tmp"), "mine\n");
+  EXPECT_EQ(slurp(dir / "out.csv"), "a,b\n1,2\n");
+  EXPECT_EQ(slurp(dir / "out.csv.tmp"), "mine\n");
   EXPECT_EQ(tree_of(dir).size(), 2u);
 }
 
@@ -325,12 +325,12 @@ TEST(DataSafetyRules, CardFileNamesAreTheFirmwaresOnly) {
   fs::create_directories(dir / "d");
   write_all(dir / "d" / std::string(sim::kSdCardMarker), "not rig's\n");
   EXPECT_THROW(sim::claim_sd_card_dir(dir / "d", "--sd-dir"), std::invalid_argument);
-  EXPECT_EQ(read_all(dir / "d" / std::string(sim::kSdCardMarker)), "not rig's\n");
+  EXPECT_EQ(slurp(dir / "d" / std::string(sim::kSdCardMarker)), "not rig's\n");
   write_all(dir / "a" / "keep.txt", "mine");
   EXPECT_EQ(sim::clear_sd_card(dir / "a"), 0u);
   write_all(dir / "a" / "R0000002.INF", "card's");
   EXPECT_EQ(sim::clear_sd_card(dir / "a"), 1u);
-  EXPECT_EQ(read_all(dir / "a" / "keep.txt"), "mine");
+  EXPECT_EQ(slurp(dir / "a" / "keep.txt"), "mine");
 }
 
 }  // namespace

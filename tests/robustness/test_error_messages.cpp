@@ -39,14 +39,14 @@ TEST(ErrorMessages, ADatabaseInAReadOnlyDirectoryCanBeQueried) {
 TEST(ErrorMessages, ReadOnlyCommandsDoNotWriteTheDatabase) {
   const fs::path dir = scratch_dir("ro_untouched");
   fs::copy_file(smoke_database(), dir / "rig.db");
-  const std::string before = read_all(dir / "rig.db");
+  const std::string before = slurp(dir / "rig.db");
   const std::string db = " --db " + (dir / "rig.db").string();
   for (const std::string cmd : {"query runs", "query results", "status"}) {
     const RigResult r = run_rig(cmd + db);
     EXPECT_NE(r.exit_code, 139) << cmd;
   }
   EXPECT_EQ(run_rig("export run last --out " + (dir / "e").string() + db).exit_code, 0);
-  EXPECT_EQ(read_all(dir / "rig.db"), before);
+  EXPECT_EQ(slurp(dir / "rig.db"), before);
 }
 
 TEST(ErrorMessages, InitialisationErrorsNameTheInputFile) {

@@ -24,7 +24,7 @@ const std::string& good_recording() {
     if (r.exit_code != 0) ADD_FAILURE() << r.out << r.err;
     r = run_rig(module + "pull r1 --out " + (dir / "good.bin").string());
     if (r.exit_code != 0) ADD_FAILURE() << r.out << r.err;
-    return read_all(dir / "good.bin");
+    return slurp(dir / "good.bin");
   }();
   return bytes;
 }
@@ -87,7 +87,7 @@ TEST(ImportDamage, AcceptDamagedStoresTheRunFlaggedEverywhereItIsShown) {
 
   r = run_rig("report last --threads 1 --out " + (dir / "report").string() + db);
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
-  const std::string html = read_all(dir / "report" / "index.html");
+  const std::string html = slurp(dir / "report" / "index.html");
   EXPECT_TRUE(contains(html, "recording damaged")) << html.substr(0, 2000);
   EXPECT_TRUE(contains(html, "DAMAGED RECORDING (")) << html.substr(0, 2000);
 }

@@ -148,7 +148,7 @@ TEST(InputLimits, TheSequenceParserFuzzCorpusOnlyEverThrowsParseErrors) {
   int seeds = 0;
   for (const auto& e : fs::directory_iterator(dir)) {
     const std::string name = e.path().filename().string();
-    const std::string text = read_all(e.path());
+    const std::string text = slurp(e.path());
     ++seeds;
     for (int rig = 0; rig < 2; ++rig) {
       try {

@@ -5,12 +5,14 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
 #include <string_view>
+#include <system_error>
 
 namespace imurig::test {
 
@@ -37,16 +39,29 @@ inline std::filesystem::path scratch_dir(std::string_view tag) {
   return dir;
 }
 
-/// `rig ARGS` through the shell (ARGS may hold redirections and quotes), standard input closed.
-inline RigResult run_rig(const std::string& args) {
+/// A new directory made for the caller, `<tmp>/<tag>_XXXXXX` by mkdtemp: it never existed before,
+/// so a test that removes it removes only what it made itself.
+inline std::filesystem::path fresh_scratch_dir(std::string_view tag) {
+  std::string pattern =
+      (std::filesystem::temp_directory_path() / (std::string(tag) + "_XXXXXX")).string();
+  if (::mkdtemp(pattern.data()) == nullptr) {
+    throw std::filesystem::filesystem_error("mkdtemp", pattern,
+                                            std::error_code(errno, std::generic_category()));
+  }
+  return pattern;
+}
+
+/// `rig ARGS` through the shell (ARGS may hold redirections and quotes), standard input closed;
+/// `prefix` goes before the executable (e.g. "cd DIR &&" or "timeout 20").
+inline RigResult run_rig(const std::string& args, const std::string& prefix = "") {
   static int call = 0;
   const std::filesystem::path base =
       std::filesystem::temp_directory_path() /
       ("rig_cli_" + std::to_string(::getpid()) + "_" + std::to_string(++call));
   const std::string out_path = base.string() + ".out";
   const std::string err_path = base.string() + ".err";
-  const std::string command =
-      std::string(IMURIG_RIG_EXE) + " " + args + " < /dev/null > " + out_path + " 2> " + err_path;
+  const std::string command = prefix + " " + std::string(IMURIG_RIG_EXE) + " " + args +
+                              " < /dev/null > " + out_path + " 2> " + err_path;
   const int status = std::system(command.c_str());
   RigResult r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);

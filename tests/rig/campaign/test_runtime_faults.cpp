@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "tests/rig/campaign/campaign_test_support.hpp"
+#include "tests/support/rig_cli.hpp"
 
 namespace imurig::campaign {
 namespace {
@@ -88,9 +89,7 @@ revolutions = 4
 )";
 
 TEST(RuntimeFaults, TheStopPolicyStopsTheCampaignAndResumeRetriesTheRun) {
-  const auto dir = std::filesystem::path(::testing::TempDir()) / "imurig_runtime_stop_policy";
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
+  const std::filesystem::path dir = ::imurig::test::fresh_scratch_dir("imurig_runtime_stop_policy");
   db::Store store(dir / "rig.db");
   SimSessionConfig sim;
   sim.storage_dir = dir / "sd";
@@ -129,9 +128,7 @@ class SlowHost final : public EngineSubscriber {
 // At --time-scale 100 a 30 ms stall of the host is 3 s of scaled wall time, far beyond the
 // stage's 200 ms reply timeout; on paced virtual time it is no time at all.
 TEST(RuntimeFaults, ALoadedHostDoesNotTurnIntoDeviceTimeoutsAtTimeScale100) {
-  const auto dir = std::filesystem::path(::testing::TempDir()) / "imurig_runtime_loaded";
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
+  const std::filesystem::path dir = ::imurig::test::fresh_scratch_dir("imurig_runtime_loaded");
   db::Store store(dir / "rig.db");
   SimSessionConfig sim;
   sim.storage_dir = dir / "sd";
