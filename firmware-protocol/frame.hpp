@@ -18,7 +18,7 @@
 
 namespace imurig::fw {
 
-inline constexpr std::uint8_t kProtocolVersion = 1;
+inline constexpr std::uint8_t kProtocolVersion = 2;
 inline constexpr std::uint8_t kFrameDelimiter = 0x00;
 inline constexpr std::size_t kFrameHeaderSize = 6;
 inline constexpr std::size_t kFrameCrcSize = 4;

@@ -153,7 +153,9 @@ void fields(Io& io, RecordingInfo& m) {
 }
 
 template <class Io>
-void fields(Io&, IdentifyRequest&) {}
+void fields(Io& io, IdentifyRequest& m) {
+  io.u32(m.session);
+}
 template <class Io>
 void fields(Io&, ReadConfigRequest&) {}
 template <class Io>
@@ -180,6 +182,7 @@ void fields(Io& io, IdentifyResponse& m) {
   io.u64(m.storage_free_bytes);
   io.u32(m.tick_hz);
   io.u16(m.max_block_size);
+  io.u32(m.session);
   io.require(m.storage_free_bytes <= m.storage_capacity_bytes);
   io.require(m.max_block_size >= 1 && m.max_block_size <= kMaxBlockDataSize);
   io.require(m.tick_hz != 0);
@@ -248,6 +251,7 @@ void fields(Io& io, StatusResponse& m) {
   io.u32(m.mag_samples);
   io.u32(m.bytes_written);
   io.u32(m.dropped_samples);
+  io.u32(m.missed_samples);
   io.u32(m.sensor_errors);
   io.u32(m.storage_errors);
   io.require(m.state == ModuleState::kIdle || !m.recording.empty());

@@ -87,15 +87,18 @@ struct RecordingInfo {
 
 // ---- requests and responses ---------------------------------------------------------------------
 
+/// Version 2: also opens a host session (PROTOCOL.md §4.2). A non-zero `session` that differs
+/// from the module's current one makes it current and forgets every cached answer; 0 only asks.
 struct IdentifyRequest {
   static constexpr MessageType kType = MessageType::kIdentifyRequest;
-  static constexpr std::size_t kMaxPayloadSize = 0;
+  static constexpr std::size_t kMaxPayloadSize = 4;
+  std::uint32_t session = 0;  // the host session nonce; 0: identify only
   bool operator==(const IdentifyRequest&) const = default;
 };
 
 struct IdentifyResponse {
   static constexpr MessageType kType = MessageType::kIdentifyResponse;
-  static constexpr std::size_t kMaxPayloadSize = 49;
+  static constexpr std::size_t kMaxPayloadSize = 53;
   std::uint8_t protocol_version = kProtocolVersion;
   FirmwareVersion firmware;
   ModuleId module_id{};
@@ -104,6 +107,7 @@ struct IdentifyResponse {
   std::uint64_t storage_free_bytes = 0;
   std::uint32_t tick_hz = 1'000'000;                 // module tick rate (µs ticks)
   std::uint16_t max_block_size = kMaxBlockDataSize;  // largest ReadBlock block it serves
+  std::uint32_t session = 0;  // the module's current host session after the request (0: none)
   bool operator==(const IdentifyResponse&) const = default;
 };
 
@@ -203,7 +207,7 @@ inline constexpr std::uint8_t kStatusStorageOk = 0x04;  // card mounted and writ
 /// Counters of the current recording (or of the last one when idle); error counters since boot.
 struct StatusResponse {
   static constexpr MessageType kType = MessageType::kStatusResponse;
-  static constexpr std::size_t kMaxPayloadSize = 1 + 1 + 1 + kMaxNameLength + 8 + 4 * 7;
+  static constexpr std::size_t kMaxPayloadSize = 1 + 1 + 1 + kMaxNameLength + 8 + 4 * 8;
   ModuleState state = ModuleState::kIdle;
   std::uint8_t flags = 0;
   RecordingName recording;  // current or last recording; empty if none since boot
@@ -212,7 +216,10 @@ struct StatusResponse {
   std::uint32_t imu_samples = 0;    // written
   std::uint32_t mag_samples = 0;    // written (changed samples only)
   std::uint32_t bytes_written = 0;  // file size so far
-  std::uint32_t dropped_samples = 0;
+  std::uint32_t dropped_samples = 0;  // taken but not recorded: every block buffer waited for
+                                      // the card (IMU + magnetometer)
+  std::uint32_t missed_samples = 0;   // IMU grid slots never sampled: the sampler came a whole
+                                      // period or more late
   std::uint32_t sensor_errors = 0;   // failed or implausible I2C reads since boot
   std::uint32_t storage_errors = 0;  // failed SD writes/syncs since boot
   bool operator==(const StatusResponse&) const = default;

@@ -1,31 +1,38 @@
 #include "firmware-protocol/response_cache.hpp"
 
+#include "firmware-protocol/crc32.hpp"
+
 namespace imurig::fw {
 
-std::span<const std::uint8_t> ResponseCache::find(MessageType request_type,
-                                                  std::uint16_t request_id) const {
+RequestKey request_key(MessageType type, std::uint16_t request_id,
+                       std::span<const std::uint8_t> payload) {
+  RequestKey key;
+  key.type = type;
+  key.request_id = request_id;
+  key.payload_size = static_cast<std::uint16_t>(payload.size());
+  key.payload_crc = crc32(payload);
+  return key;
+}
+
+std::span<const std::uint8_t> ResponseCache::find(const RequestKey& key) const {
   for (const Entry& e : entries_) {
-    if (e.used && e.type == request_type && e.request_id == request_id) {
-      return std::span<const std::uint8_t>(e.frame).first(e.size);
-    }
+    if (e.used && e.key == key) return std::span<const std::uint8_t>(e.frame).first(e.size);
   }
   return {};
 }
 
-bool ResponseCache::store(MessageType request_type, std::uint16_t request_id,
-                          std::span<const std::uint8_t> frame) {
+bool ResponseCache::store(const RequestKey& key, std::span<const std::uint8_t> frame) {
   if (frame.size() > kMaxCachedFrameSize) return false;
   Entry* slot = nullptr;
   for (Entry& e : entries_) {
-    if (e.used && e.type == request_type && e.request_id == request_id) slot = &e;
+    if (e.used && e.key == key) slot = &e;
   }
   if (slot == nullptr) {
     slot = &entries_[next_];
     next_ = (next_ + 1) % entries_.size();
   }
   slot->used = true;
-  slot->type = request_type;
-  slot->request_id = request_id;
+  slot->key = key;
   slot->size = static_cast<std::uint16_t>(frame.size());
   for (std::size_t i = 0; i < frame.size(); ++i) slot->frame[i] = frame[i];
   return true;

@@ -1,7 +1,11 @@
 // The module's memory of its last answers to state-changing requests (PROTOCOL.md §4.2): a
-// request that arrives again with the same request id and type is answered with the very same
-// frame bytes, without executing it again, so retried start/stop/delete/time-sync/configure are
-// safe. Read-only requests are not cached (they are re-executed). Freestanding, fixed size.
+// request that arrives again with the same type, request id and exact payload (a retry repeats
+// its payload) is answered with the very same frame bytes, without executing it again, so
+// retried start/stop/delete/time-sync/configure are safe. The same id with another payload is
+// a new request. The module forgets every entry when a host opens a new session (Identify with
+// another session nonce, §4.2), so a new host process starting again at id 1 never gets an
+// older process's answers. Read-only requests are not cached (they are re-executed).
+// Freestanding, fixed size.
 #pragma once
 
 #include <array>
@@ -14,28 +18,38 @@
 namespace imurig::fw {
 
 /// Entries kept (the last four state-changing requests) and the largest frame cached: every
-/// version-1 answer to a state-changing request (≤ 50 payload bytes) fits.
+/// answer to a state-changing request (≤ 50 payload bytes) fits.
 inline constexpr std::size_t kResponseCacheDepth = 4;
 inline constexpr std::size_t kMaxCachedFrameSize = max_encoded_frame_size(64);
 
+/// What identifies one request besides its type: its id and its exact payload (size and
+/// CRC-32; a 32-bit check is ample for telling a retry from a different request of one host).
+struct RequestKey {
+  MessageType type = MessageType::kErrorResponse;
+  std::uint16_t request_id = 0;
+  std::uint16_t payload_size = 0;
+  std::uint32_t payload_crc = 0;
+  bool operator==(const RequestKey&) const = default;
+};
+RequestKey request_key(MessageType type, std::uint16_t request_id,
+                       std::span<const std::uint8_t> payload);
+
 class ResponseCache {
  public:
-  /// The cached frame for (type, request_id), or an empty span.
-  std::span<const std::uint8_t> find(MessageType request_type, std::uint16_t request_id) const;
+  /// The cached frame for `key`, or an empty span.
+  std::span<const std::uint8_t> find(const RequestKey& key) const;
 
   /// Remembers the encoded answer frame, replacing the oldest entry (and any entry with the same
-  /// id and type). Frames longer than kMaxCachedFrameSize are not cached (returns false).
-  bool store(MessageType request_type, std::uint16_t request_id,
-             std::span<const std::uint8_t> frame);
+  /// key). Frames longer than kMaxCachedFrameSize are not cached (returns false).
+  bool store(const RequestKey& key, std::span<const std::uint8_t> frame);
 
-  /// Forgets everything (module reset: the cache lives in RAM only).
+  /// Forgets everything (module reset: the cache lives in RAM only; a new host session).
   void clear();
 
  private:
   struct Entry {
     bool used = false;
-    MessageType type = MessageType::kErrorResponse;
-    std::uint16_t request_id = 0;
+    RequestKey key;
     std::uint16_t size = 0;
     std::array<std::uint8_t, kMaxCachedFrameSize> frame{};
   };

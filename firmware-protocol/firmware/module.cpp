@@ -112,7 +112,8 @@ PollHint Module::hint() {
                         rec_phase_ == RecPhase::kWritingInfo;
   h.more_work =
       writer_.queued_blocks() > 0 || rec_busy || storage_phase_ == StoragePhase::kScanning ||
-      storage_phase_ == StoragePhase::kRecovering || rx_pos_ < rx_len_ || job_count_ > 0 ||
+      storage_phase_ == StoragePhase::kRecovering || rx_pos_ < rx_len_ || rx_link_maybe_more_ ||
+      job_count_ > 0 ||
       tx_used_ > 0 || (rec_phase_ == RecPhase::kRecording && sampler_.recording_ended());
   const std::uint32_t now = hal_.clock.now_us();
   auto wake = [&h, now](std::uint32_t t) {
@@ -187,6 +188,7 @@ void Module::step_sensor() {
     }
     if (configure_pending_) {
       configure_pending_ = false;
+      if (!answer_deferred(configure_key_, configure_session_)) return;
       respond(ConfigureResponse{config_}, configure_request_id_, MessageType::kConfigureRequest);
     }
   } else if (p == Bno055Driver::Progress::kFailed) {
@@ -198,6 +200,7 @@ void Module::step_sensor() {
     if (stream_on_) stop_stream();
     if (configure_pending_) {
       configure_pending_ = false;
+      if (!answer_deferred(configure_key_, configure_session_)) return;
       send_error(ErrorCode::kSensorError, MessageType::kConfigureRequest, configure_request_id_,
                  static_cast<std::uint32_t>(sensor_failure_));
     }
@@ -407,7 +410,7 @@ void Module::step_recording_storage() {
         ++storage_errors_;
         storage_failed_ = true;
       }
-      StoredRecording& entry = table_.at(static_cast<std::size_t>(rec_index_));
+      StoredRecording& entry = active_entry();
       final_stats_ = writer_.stats();
       entry.info.size_bytes = stored_bytes_;
       entry.info.imu_samples = final_stats_.imu_records;
@@ -420,12 +423,13 @@ void Module::step_recording_storage() {
     }
     case RecPhase::kWritingInfo: {
       if (!fits(options_.budget_storage_write_us)) return;
-      const StoredRecording& entry = table_.at(static_cast<std::size_t>(rec_index_));
+      const StoredRecording& entry = active_entry();
       write_info(entry);
       refresh_free_bytes();
       rec_phase_ = RecPhase::kIdle;
       if (stop_pending_) {
         stop_pending_ = false;
+        if (!answer_deferred(stop_key_, stop_session_)) return;
         StopRecordingResponse r;
         r.was_recording = true;
         r.recording = entry.info;
@@ -477,12 +481,14 @@ void Module::abort_recording(ErrorCode cause) {
   rec_phase_ = RecPhase::kIdle;
   // The file ends without its final block: a recovery scan counts what it really holds and
   // writes its summary, flagged interrupted.
-  table_.at(static_cast<std::size_t>(rec_index_)).summarized = false;
-  table_.at(static_cast<std::size_t>(rec_index_)).info.flags = 0;
-  recover_index_ = rec_index_;
+  StoredRecording& entry = active_entry();
+  entry.summarized = false;
+  entry.info.flags = 0;
+  recover_index_ = table_.find_number(rec_number_);
   storage_phase_ = StoragePhase::kRecovering;
   if (stop_pending_) {
     stop_pending_ = false;
+    if (!answer_deferred(stop_key_, stop_session_)) return;
     send_error(cause, MessageType::kStopRecordingRequest, stop_request_id_);
   }
 }
@@ -509,30 +515,54 @@ RecordingInfo Module::active_info() const {
   const rec::WriterStats& s = writer_.stats();
   RecordingInfo info;
   info.name = last_name_;
-  info.size_bytes = s.file_size;
+  // PROTOCOL.md §3.10: the bytes on the card so far (Status bytes_written) and their CRC; the
+  // sample counts include the blocks still waiting for the card.
+  info.size_bytes = stored_bytes_;
   info.imu_samples = s.imu_records;
   info.mag_samples = s.mag_records;
-  info.crc32 = s.file_crc32;
+  info.crc32 = stored_crc_;
   info.flags = kRecordingActive;
   return info;
+}
+
+void Module::forget_last_recording() {
+  // PROTOCOL.md §3.9: Status names no recording once the last one is deleted, and its counters
+  // go with it.
+  rec_number_ = 0;
+  last_name_ = RecordingName{};
+  final_stats_ = rec::WriterStats{};
+  frozen_sampler_drops_ = 0;
+  frozen_elapsed_ms_ = 0;
 }
 
 // ---- link -----------------------------------------------------------------------------------
 
 void Module::step_request() {
   if (!fits(options_.budget_request_us)) return;
-  if (rx_pos_ == rx_len_) {
-    rx_pos_ = 0;
-    rx_len_ = hal_.link.read(rx_chunk_);
-    if (rx_len_ == 0) return;
+  // Drains the link until one frame is decoded and answered, or the link is empty, or
+  // kRxBytesPerSlice bytes were looked at: garbage costs only its decoding (~12 cycles a byte),
+  // so a burst of noise, an oversized frame or bytes without a delimiter are dropped at line
+  // rate and the next good frame is answered within the normal latency (PROTOCOL.md §2.3).
+  std::size_t looked_at = 0;
+  while (looked_at < kRxBytesPerSlice) {
+    if (rx_pos_ == rx_len_) {
+      rx_pos_ = 0;
+      rx_len_ = hal_.link.read(rx_chunk_);
+      // A full chunk may leave more bytes waiting in the link: the board's "byte received" wake
+      // will not come for them, so the next poll must come at once (hint()).
+      rx_link_maybe_more_ = rx_len_ == rx_chunk_.size();
+      if (rx_len_ == 0) return;
+    }
+    const FrameDecoder::FeedResult r = decoder_.feed(
+        std::span<const std::uint8_t>(rx_chunk_).subspan(rx_pos_, rx_len_ - rx_pos_));
+    rx_pos_ += r.consumed;
+    looked_at += r.consumed;
+    if (r.status == FrameStatus::kFrame || r.status == FrameStatus::kUnsupportedVersion) {
+      dispatch(decoder_.frame());
+      return;  // one request per slice
+    }
+    // Other errors (CRC, COBS, length): the frame is dropped; the host retries on its timeout.
   }
-  const FrameDecoder::FeedResult r =
-      decoder_.feed(std::span<const std::uint8_t>(rx_chunk_).subspan(rx_pos_, rx_len_ - rx_pos_));
-  rx_pos_ += r.consumed;
-  if (r.status == FrameStatus::kFrame || r.status == FrameStatus::kUnsupportedVersion) {
-    dispatch(decoder_.frame());
-  }
-  // Other errors (CRC, COBS, length): the frame is dropped; the host retries on its timeout.
 }
 
 void Module::step_link(bool force) {
@@ -579,8 +609,19 @@ void Module::cache(MessageType request, std::uint16_t id, std::size_t frame_size
   // The answer of a state-changing request, success or error, is what a retry with the same id
   // gets again (PROTOCOL.md §4.2); id 0 is never cached. The frame is the last one in tx_.
   if (frame_size == 0 || id == 0 || !is_state_changing(request)) return;
-  cache_.store(request, id,
+  // request_key_ is the request being answered (deferred answers set it back to theirs); an
+  // answer of an older session is not cached for the new one.
+  if (request_key_.type != request || request_key_.request_id != id) return;
+  cache_.store(request_key_,
                std::span<const std::uint8_t>(tx_).subspan(tx_used_ - frame_size, frame_size));
+}
+
+bool Module::answer_deferred(const RequestKey& key, std::uint32_t session) {
+  // The host that asked has gone (another session opened meanwhile): its answer would reach
+  // the new host under a request id the new host may be using for something else.
+  if (session != session_) return false;
+  request_key_ = key;
+  return true;
 }
 
 template <class M>
@@ -627,8 +668,9 @@ void Module::dispatch(const FrameView& frame) {
   }
   rx_time_us_ = now_us64();
   const MessageType type = frame.header.type;
+  request_key_ = request_key(type, id, frame.payload);
   if (is_state_changing(type)) {
-    const std::span<const std::uint8_t> cached = cache_.find(type, id);
+    const std::span<const std::uint8_t> cached = cache_.find(request_key_);
     if (!cached.empty()) {
       if (reserve_tx(cached.size())) {
         for (std::size_t i = 0; i < cached.size(); ++i) tx_[tx_used_ + i] = cached[i];
@@ -636,14 +678,13 @@ void Module::dispatch(const FrameView& frame) {
       }
       return;
     }
-    // A retry of a request still executing: its answer follows when it completes.
-    if (configure_pending_ && type == MessageType::kConfigureRequest &&
-        id == configure_request_id_) {
+    // A retry (same id and payload, same session) of a request still executing: its answer
+    // follows when it completes.
+    if (configure_pending_ && request_key_ == configure_key_ &&
+        session_ == configure_session_) {
       return;
     }
-    if (stop_pending_ && type == MessageType::kStopRecordingRequest && id == stop_request_id_) {
-      return;
-    }
+    if (stop_pending_ && request_key_ == stop_key_ && session_ == stop_session_) return;
   }
   switch (type) {
     case MessageType::kIdentifyRequest:
@@ -678,8 +719,15 @@ void Module::dispatch(const FrameView& frame) {
 
 // ---- requests -------------------------------------------------------------------------------
 
-void Module::handle(const IdentifyRequest& /*m*/, std::uint16_t id) {
+void Module::handle(const IdentifyRequest& m, std::uint16_t id) {
+  // PROTOCOL.md §4.2: a new host session (a new host process) forgets the answers cached for
+  // the previous one, whose request ids the new host reuses.
+  if (m.session != 0 && m.session != session_) {
+    session_ = m.session;
+    cache_.clear();
+  }
   IdentifyResponse r;
+  r.session = session_;
   r.firmware = options_.firmware;
   r.module_id = options_.module_id;
   r.sensor = driver_.ids();
@@ -712,6 +760,8 @@ void Module::handle(const ConfigureRequest& m, std::uint16_t id) {
   sensor_phase_ = SensorPhase::kConfiguring;
   configure_pending_ = true;
   configure_request_id_ = id;
+  configure_key_ = request_key_;
+  configure_session_ = session_;
 }
 
 void Module::handle(const ReadConfigRequest& /*m*/, std::uint16_t id) {
@@ -780,13 +830,15 @@ void Module::handle(const StartRecordingRequest& m, std::uint16_t id) {
   if (st != hal::Status::kOk) {
     ++storage_errors_;
     if (st == hal::Status::kNoSpace) storage_full_ = true;
-    return send_error(
-        st == hal::Status::kNoSpace ? ErrorCode::kStorageFull : ErrorCode::kStorageError, kType, id,
-        static_cast<std::uint32_t>(st));
+    // PROTOCOL.md §3.14: kStorageFull carries the free bytes (0: the card reported full).
+    if (st == hal::Status::kNoSpace) return send_error(ErrorCode::kStorageFull, kType, id, 0);
+    return send_error(ErrorCode::kStorageError, kType, id, static_cast<std::uint32_t>(st));
   }
   StoredRecording* entry = table_.add(number, m.name);
-  rec_index_ = static_cast<int>(table_.size()) - 1;
   entry->info.flags = kRecordingActive;
+  // The active recording is known by its file number, never by its table index: deleting an
+  // older recording moves the entries behind it (PROTOCOL.md §4.3: not disturbed).
+  rec_number_ = number;
 
   const std::uint64_t start = now_us64() + kStartLeadUs;
   header_ = rec::RecordingHeader{};
@@ -822,8 +874,8 @@ void Module::handle(const StartRecordingRequest& m, std::uint16_t id) {
   if (!begun) {
     hal_.storage.close();
     hal_.storage.remove(data_file_name(number).view());
-    table_.remove(static_cast<std::size_t>(rec_index_));
-    rec_index_ = -1;
+    table_.remove(static_cast<std::size_t>(table_.find_number(number)));
+    rec_number_ = 0;
     return send_error(ErrorCode::kInternal, kType, id);
   }
   rec_start_us_ = start;
@@ -857,6 +909,8 @@ void Module::handle(const StopRecordingRequest& /*m*/, std::uint16_t id) {
   // The answer (with the closed file's size and CRC) follows once the file is closed.
   stop_pending_ = true;
   stop_request_id_ = id;
+  stop_key_ = request_key_;
+  stop_session_ = session_;
 }
 
 StatusResponse Module::status() {
@@ -881,8 +935,10 @@ StatusResponse Module::status() {
   s.imu_samples = w.imu_records;
   s.mag_samples = w.mag_records;
   s.bytes_written = rec_phase_ == RecPhase::kIdle ? w.file_size : stored_bytes_;
-  s.dropped_samples =
-      w.dropped_imu + w.dropped_mag + sampler_drops;  // storage or the sampler lagged
+  // Two causes, counted apart (PROTOCOL.md §3.9): storage lagged (samples taken, no block
+  // buffer free) or the sampler came a period or more late (grid slots never sampled).
+  s.dropped_samples = w.dropped_imu + w.dropped_mag;
+  s.missed_samples = sampler_drops;
   s.sensor_errors =
       sensor_errors_ + sampler_.counters().sensor_errors.load(std::memory_order_relaxed);
   s.storage_errors = storage_errors_;
@@ -905,7 +961,7 @@ void Module::handle(const ListRecordingsRequest& m, std::uint16_t id) {
   r.first_index = m.first_index;
   for (std::size_t i = m.first_index; i < table_.size() && r.count < kMaxListEntries; ++i) {
     r.entries[r.count++] =
-        recording() && static_cast<int>(i) == rec_index_ ? active_info() : table_.at(i).info;
+        recording() && table_.at(i).number == rec_number_ ? active_info() : table_.at(i).info;
   }
   send(r, id);
 }
@@ -918,14 +974,12 @@ void Module::handle(const ReadBlockRequest& m, std::uint16_t id) {
   if (storage_phase_ == StoragePhase::kScanning) return send_error(ErrorCode::kBusy, kType, id);
   const int index = table_.find(m.name.view());
   if (index < 0) return send_error(ErrorCode::kNotFound, kType, id);
-  if (recording() && index == rec_index_) {
+  if (recording() && table_.at(static_cast<std::size_t>(index)).number == rec_number_) {
     return send_error(ErrorCode::kRecordingInProgress, kType, id);
   }
   const StoredRecording& entry = table_.at(static_cast<std::size_t>(index));
   if (!entry.summarized) return send_error(ErrorCode::kBusy, kType, id);  // being recovered
-  if (m.block_size == 0 || m.block_size > kMaxBlockDataSize) {
-    return send_error(ErrorCode::kInvalidArgument, kType, id, m.block_size);
-  }
+  // block_size is 1 … kMaxBlockDataSize (= max_block_size): the decoder refused any other.
   const std::uint32_t size = entry.info.size_bytes;
   ReadJob job;
   job.request_id = id;
@@ -1005,7 +1059,7 @@ void Module::handle(const DeleteRecordingRequest& m, std::uint16_t id) {
   if (storage_phase_ != StoragePhase::kReady) return send_error(ErrorCode::kBusy, kType, id);
   const int index = table_.find(m.name.view());
   if (index < 0) return send_error(ErrorCode::kNotFound, kType, id);
-  if (recording() && index == rec_index_) {
+  if (recording() && table_.at(static_cast<std::size_t>(index)).number == rec_number_) {
     return send_error(ErrorCode::kRecordingInProgress, kType, id);
   }
   const std::uint32_t number = table_.at(static_cast<std::size_t>(index)).number;
@@ -1024,8 +1078,7 @@ void Module::handle(const DeleteRecordingRequest& m, std::uint16_t id) {
     }
   }
   table_.remove(static_cast<std::size_t>(index));
-  if (rec_index_ > index) --rec_index_;
-  if (rec_index_ == index) rec_index_ = -1;
+  if (number == rec_number_) forget_last_recording();  // idle: the last recording is gone
   storage_full_ = false;
   refresh_free_bytes();
   respond(DeleteRecordingResponse{m.name}, id, kType);
@@ -1038,7 +1091,7 @@ void Module::handle(const StreamStartRequest& m, std::uint16_t id) {
     return send_error(ErrorCode::kSensorError, kType, id,
                       static_cast<std::uint32_t>(sensor_failure_));
   }
-  if (m.decimation == 0) return send_error(ErrorCode::kInvalidArgument, kType, id, 0);
+  // decimation ≥ 1: the decoder refused 0 (kInvalidArgument, detail 3).
   sampler_lock();
   sampler_.stream_ring().clear();
   sampler_.set_stream(true, m.decimation);

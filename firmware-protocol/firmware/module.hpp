@@ -78,6 +78,9 @@ class Module {
   static constexpr std::size_t kRxFrameSize = 512;  // requests are ≤ 52 bytes; room for
                                                     // newer versions' frames to be answered
   static constexpr std::size_t kRxChunkSize = 256;
+  // Link bytes one request slice may decode when they hold no good frame (garbage). Decoding
+  // costs ~12 cycles a byte: 4 KiB take ~0.6 ms at 84 MHz, a fraction of a request's budget.
+  static constexpr std::size_t kRxBytesPerSlice = 4096;
   static constexpr std::size_t kMaxReadJobs = 4;
   static constexpr std::uint32_t kStartLeadUs = 1000;   // first sample after a start
   static constexpr std::size_t kStreamWakeBytes = 400;  // a stream frame's worth of records
@@ -178,12 +181,19 @@ class Module {
   void send_error(ErrorCode code, MessageType request, std::uint16_t id, std::uint32_t detail = 0);
   std::span<std::uint8_t> tx_tail() { return std::span(tx_).subspan(tx_used_); }
   void cache(MessageType request, std::uint16_t id, std::size_t frame_size);
+  /// Before a deferred answer (Configure, Stop): false if the asking session is gone.
+  bool answer_deferred(const RequestKey& key, std::uint32_t session);
 
   // recording
   void begin_finish();
   void abort_recording(ErrorCode cause);
   void freeze_recording_counters();
   RecordingInfo active_info() const;
+  /// The table entry of the active recording (main context; exists while recording).
+  StoredRecording& active_entry() {
+    return table_.at(static_cast<std::size_t>(table_.find_number(rec_number_)));
+  }
+  void forget_last_recording();
   void update_sampler_end();
   void sampler_lock() { hal_.timer.lock(); }
   void sampler_unlock() { hal_.timer.unlock(); }
@@ -232,7 +242,7 @@ class Module {
 
   // recording
   RecPhase rec_phase_ = RecPhase::kIdle;
-  int rec_index_ = -1;  // table entry of the active (or last) recording
+  std::uint32_t rec_number_ = 0;  // file number of the active (or last) recording; 0: none
   RecordingName last_name_;
   rec::RecordingHeader header_{};
   std::uint64_t rec_start_us_ = 0;
@@ -261,6 +271,13 @@ class Module {
   std::array<std::uint8_t, kTxBufferSize> tx_{};
   std::size_t tx_used_ = 0;
   ResponseCache cache_;
+  std::uint32_t session_ = 0;  // the host session nonce (Identify); 0: none since boot
+  RequestKey request_key_{};   // of the request being handled
+  RequestKey configure_key_{};  // of the pending Configure / Stop (their answers are deferred)
+  std::uint32_t configure_session_ = 0;
+  RequestKey stop_key_{};
+  std::uint32_t stop_session_ = 0;
+  bool rx_link_maybe_more_ = false;  // the last link read filled rx_chunk_
   std::uint32_t tx_overflows_ = 0;
 
   // downloads

@@ -103,12 +103,20 @@ int RecordingTable::find(std::string_view name) const {
   return -1;
 }
 
+int RecordingTable::find_number(std::uint32_t number) const {
+  for (std::size_t i = 0; i < count_; ++i) {
+    if (entries_[i].number == number) return static_cast<int>(i);
+  }
+  return -1;
+}
+
 StoredRecording* RecordingTable::add(std::uint32_t number, const RecordingName& name) {
   if (full()) return nullptr;
   StoredRecording& e = entries_[count_++];
   e = StoredRecording{};
   e.number = number;
   e.info.name = name;
+  if (number > highest_number_) highest_number_ = number;
   ++generation_;
   return &e;
 }
@@ -124,15 +132,8 @@ void RecordingTable::remove(std::size_t index) {
 void RecordingTable::clear() {
   for (std::size_t i = 0; i < count_; ++i) entries_[i] = StoredRecording{};
   count_ = 0;
+  highest_number_ = 0;
   ++generation_;
-}
-
-std::uint32_t RecordingTable::next_number() const {
-  std::uint32_t n = 0;
-  for (std::size_t i = 0; i < count_; ++i) {
-    if (entries_[i].number > n) n = entries_[i].number;
-  }
-  return n + 1;
 }
 
 int RecordingTable::first_unsummarized() const {

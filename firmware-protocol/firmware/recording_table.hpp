@@ -48,12 +48,16 @@ class RecordingTable {
   const StoredRecording& at(std::size_t i) const { return entries_[i]; }
   /// Index of the recording named `name`, or -1.
   int find(std::string_view name) const;
+  /// Index of the recording with file number `number`, or -1.
+  int find_number(std::uint32_t number) const;
   /// Appends an entry (nullptr if full); entries stay in creation order.
   StoredRecording* add(std::uint32_t number, const RecordingName& name);
   void remove(std::size_t index);
   void clear();
-  /// One more than the largest number in use (1 for an empty card).
-  std::uint32_t next_number() const;
+  /// One more than the largest number used since the table was filled (1 for an empty card):
+  /// a deleted recording's number is not handed out again before the next boot, so a host
+  /// never meets a new recording under an old file's number within a session.
+  std::uint32_t next_number() const { return highest_number_ + 1; }
   /// Changes whenever an entry is added or removed (ListRecordingsResponse::generation).
   std::uint32_t generation() const { return generation_; }
   /// The first entry that still needs a recovery scan, or -1.
@@ -63,6 +67,7 @@ class RecordingTable {
   std::array<StoredRecording, kMaxRecordings> entries_{};
   std::size_t count_ = 0;
   std::uint32_t generation_ = 1;
+  std::uint32_t highest_number_ = 0;
 };
 
 }  // namespace imurig::fw

@@ -140,7 +140,8 @@ void run_identify(const ModuleOptions& options) {
                   {"bno055_sw_revision", fmt::format("0x{:04x}", id.sensor.sw_revision)},
                   {"storage_capacity_bytes", id.storage_capacity_bytes},
                   {"storage_free_bytes", id.storage_free_bytes},
-                  {"max_block_size", id.max_block_size}});
+                  {"max_block_size", id.max_block_size},
+                  {"session", fmt::format("0x{:08x}", id.session)}});
 }
 
 void run_status(const ModuleOptions& options) {
@@ -152,7 +153,8 @@ void run_status(const ModuleOptions& options) {
                   {"imu_samples", st.imu_samples},
                   {"mag_samples", st.mag_samples},
                   {"bytes_written", st.bytes_written},
-                  {"dropped_samples", st.dropped_samples},
+                  {"dropped_samples", st.dropped_samples},  // storage lagged
+                  {"missed_samples", st.missed_samples},    // the sampler came late
                   {"sensor_ok", (st.flags & fw::kStatusSensorOk) != 0},
                   {"storage_ok", (st.flags & fw::kStatusStorageOk) != 0},
                   {"sensor_errors", st.sensor_errors},

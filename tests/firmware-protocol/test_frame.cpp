@@ -62,7 +62,7 @@ TEST(Frame, LayoutIsHeaderPayloadCrcUnderCobs) {
   const auto n = cobs_decode(std::span(wire).first(wire.size() - 1), raw);
   ASSERT_TRUE(n.has_value());
   raw.resize(*n);
-  const std::vector<std::uint8_t> head = {0x01, 0x07, 0x34, 0x12, 0x03, 0x00, 0x10, 0x00, 0x20};
+  const std::vector<std::uint8_t> head = {0x02, 0x07, 0x34, 0x12, 0x03, 0x00, 0x10, 0x00, 0x20};
   ASSERT_EQ(raw.size(), head.size() + 4);
   EXPECT_TRUE(std::equal(head.begin(), head.end(), raw.begin()));
   const std::uint32_t crc = crc32(head);
@@ -217,11 +217,12 @@ TEST(FrameDecoder, ReportsEachErrorAsAValueAndResyncs) {
   const std::vector<Case> cases = {
       {{0x05, 0x11, 0x00}, FrameStatus::kCobsError},          // block cut by the delimiter
       {{0x03, 0x11, 0x22, 0x00}, FrameStatus::kTooShort},     // 2 bytes
-      {forged(1, 0x07, 5, 4), FrameStatus::kLengthMismatch},  // header says 5, carries 4
-      {forged(1, 0x07, 2, 4), FrameStatus::kLengthMismatch},  // more bytes than announced
-      {forged(1, 0x07, kMaxPayloadSize + 1, 0), FrameStatus::kTooLong},
-      {forged(1, 0x07, 3, 3, 0x00010000), FrameStatus::kCrcMismatch},
-      {forged(2, 0x07, 0, 0), FrameStatus::kUnsupportedVersion},
+      {forged(2, 0x07, 5, 4), FrameStatus::kLengthMismatch},  // header says 5, carries 4
+      {forged(2, 0x07, 2, 4), FrameStatus::kLengthMismatch},  // more bytes than announced
+      {forged(2, 0x07, kMaxPayloadSize + 1, 0), FrameStatus::kTooLong},
+      {forged(2, 0x07, 3, 3, 0x00010000), FrameStatus::kCrcMismatch},
+      {forged(1, 0x07, 0, 0), FrameStatus::kUnsupportedVersion},  // a version-1 peer
+      {forged(3, 0x07, 0, 0), FrameStatus::kUnsupportedVersion},
       {forged(0, 0x07, 0, 0), FrameStatus::kUnsupportedVersion},
   };
   for (const auto& c : cases) {

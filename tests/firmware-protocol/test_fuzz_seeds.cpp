@@ -96,17 +96,25 @@ TEST(FuzzSeeds, FrameDecoderCorpus) {
                 frame(StreamSamples{0, recs}, 10), frame(StreamStopRequest{}, 11),
                 frame(StreamStopResponse{1}, 11)}));
   s.add("error", frame(ErrorResponse{ErrorCode::kRecordingInProgress, 0x09, 1, 0}, 12));
-  // Unknown type and a newer version (valid CRC) that a module must answer with an error.
+  // Unknown type, a newer and an older version (valid CRC) that a module must answer with an
+  // error.
   Bytes unknown(64);
   unknown.resize(encode_frame(static_cast<MessageType>(0x42), 13, Bytes{1, 2, 3}, unknown));
   s.add("unknown_type", unknown);
-  FrameHeader v2;
-  v2.version = 2;
-  v2.type = MessageType::kStatusRequest;
-  v2.request_id = 14;
+  FrameHeader v3;
+  v3.version = 3;
+  v3.type = MessageType::kStatusRequest;
+  v3.request_id = 14;
   Bytes newer(64);
-  newer.resize(encode_frame(v2, Bytes{9, 9}, {}, newer));
+  newer.resize(encode_frame(v3, Bytes{9, 9}, {}, newer));
   s.add("newer_version", newer);
+  FrameHeader v1;
+  v1.version = 1;
+  v1.type = MessageType::kIdentifyRequest;
+  v1.request_id = 1;
+  Bytes older(64);
+  older.resize(encode_frame(v1, {}, {}, older));
+  s.add("older_version", older);
   // Noise around frames, a corrupted frame, a cut frame, back-to-back delimiters.
   std::mt19937_64 rng(41);
   const Bytes noise = test::random_bytes(rng, 40);

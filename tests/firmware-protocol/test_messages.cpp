@@ -285,12 +285,14 @@ TEST(Messages, CheckRequestHeaderAnswersUnknownTypesAndVersions) {
     }
   }
   h.type = MessageType::kStatusRequest;
-  h.version = 2;
-  const auto e = check_request_header(h);
-  ASSERT_TRUE(e.has_value());
-  EXPECT_EQ(e->code, ErrorCode::kUnsupportedVersion);
-  EXPECT_EQ(e->supported_version, kProtocolVersion);
-  EXPECT_EQ(e->detail, 2u);
+  for (std::uint8_t other : {std::uint8_t{1}, std::uint8_t{3}}) {  // version 1 and a newer one
+    h.version = other;
+    const auto e = check_request_header(h);
+    ASSERT_TRUE(e.has_value());
+    EXPECT_EQ(e->code, ErrorCode::kUnsupportedVersion);
+    EXPECT_EQ(e->supported_version, 2);
+    EXPECT_EQ(e->detail, other);
+  }
 }
 
 TEST(Messages, ReadBlockFrameWithoutCopyEqualsTheGenericEncoder) {
@@ -323,27 +325,32 @@ TEST(Messages, FullBlockResponsesExceed97PercentWireEfficiency) {
   EXPECT_GE(efficiency, 0.99);  // 4096 / 4132 in the worst case
 }
 
-TEST(ResponseCache, ReplaysTheSameBytesForTheSameIdAndType) {
+TEST(ResponseCache, ReplaysTheSameBytesForTheSameIdTypeAndPayload) {
   ResponseCache cache;
   const std::vector<std::uint8_t> f1 = {1, 2, 3};
   const std::vector<std::uint8_t> f2 = {4, 5};
-  EXPECT_TRUE(cache.find(MessageType::kStartRecordingRequest, 5).empty());
-  ASSERT_TRUE(cache.store(MessageType::kStartRecordingRequest, 5, f1));
-  ASSERT_TRUE(cache.store(MessageType::kStopRecordingRequest, 6, f2));
-  const auto hit = cache.find(MessageType::kStartRecordingRequest, 5);
+  const std::vector<std::uint8_t> name_a = {1, 'A', 0, 0, 0, 0};
+  const std::vector<std::uint8_t> name_b = {1, 'B', 0, 0, 0, 0};
+  const RequestKey start_a = request_key(MessageType::kStartRecordingRequest, 5, name_a);
+  EXPECT_TRUE(cache.find(start_a).empty());
+  ASSERT_TRUE(cache.store(start_a, f1));
+  ASSERT_TRUE(cache.store(request_key(MessageType::kStopRecordingRequest, 6, {}), f2));
+  const auto hit = cache.find(start_a);
   EXPECT_EQ(std::vector<std::uint8_t>(hit.begin(), hit.end()), f1);
-  EXPECT_TRUE(cache.find(MessageType::kStopRecordingRequest, 5).empty());  // same id, other type
+  // Same id, other type; same id and type, another payload: new requests, not retries.
+  EXPECT_TRUE(cache.find(request_key(MessageType::kStopRecordingRequest, 5, {})).empty());
+  EXPECT_TRUE(cache.find(request_key(MessageType::kStartRecordingRequest, 5, name_b)).empty());
   for (std::uint16_t id = 10; id < 10 + kResponseCacheDepth; ++id) {
-    cache.store(MessageType::kDeleteRecordingRequest, id, f2);
+    cache.store(request_key(MessageType::kDeleteRecordingRequest, id, name_a), f2);
   }
-  EXPECT_TRUE(cache.find(MessageType::kStartRecordingRequest, 5).empty());  // evicted (oldest)
-  EXPECT_FALSE(cache.store(MessageType::kTimeSyncRequest, 1,
+  EXPECT_TRUE(cache.find(start_a).empty());  // evicted (oldest)
+  EXPECT_FALSE(cache.store(request_key(MessageType::kTimeSyncRequest, 1, {}),
                            std::vector<std::uint8_t>(kMaxCachedFrameSize + 1)));
-  // Every state-changing answer of version 1 fits.
+  // Every state-changing answer fits.
   EXPECT_LE(max_encoded_frame_size(StopRecordingResponse::kMaxPayloadSize), kMaxCachedFrameSize);
   EXPECT_LE(max_encoded_frame_size(StartRecordingResponse::kMaxPayloadSize), kMaxCachedFrameSize);
   cache.clear();
-  EXPECT_TRUE(cache.find(MessageType::kDeleteRecordingRequest, 10).empty());
+  EXPECT_TRUE(cache.find(request_key(MessageType::kDeleteRecordingRequest, 10, name_a)).empty());
 }
 
 }  // namespace

@@ -139,6 +139,9 @@ Result<DownloadReport> fetch_recording(ModuleClient& client, const fw::Recording
       std::max<std::uint32_t>(options.min_block_size, block_size / kUnit * kUnit));
 
   std::map<std::uint16_t, Range> in_flight;
+  // Every range this download asked for, by request id: a block is taken only if it answers one
+  // of them and lies inside it (a block of another host session's request is not this file's).
+  std::map<std::uint16_t, Range> asked;
   std::optional<ClientError> failure;
   bool activity = false;
   std::uint64_t ranges_finished = 0;  // ranges completed by their blocks (not expired ones)
@@ -193,6 +196,12 @@ Result<DownloadReport> fetch_recording(ModuleClient& client, const fw::Recording
         last_block_at = arrived;
         const std::uint64_t end = std::uint64_t{block.offset} + block.data.size();
         if (block.file_size != state.size || end > state.size) return;  // not this file
+        const auto asked_it = asked.find(id);
+        if (asked_it == asked.end() || block.offset < asked_it->second.first_unit * kUnit ||
+            end > std::uint64_t{asked_it->second.end_unit} * kUnit) {
+          ++report.foreign_blocks;
+          return;  // answers nothing this download asked for
+        }
         std::copy(block.data.begin(), block.data.end(),
                   state.data.begin() + static_cast<std::ptrdiff_t>(block.offset));
         // Mark every unit the block covers completely (the file's last unit may be short).
@@ -277,6 +286,7 @@ Result<DownloadReport> fetch_recording(ModuleClient& client, const fw::Recording
       const std::uint16_t id = client.send_read_block(request);
       ++report.requests;
       in_flight[id] = *hole;
+      asked[id] = *hole;
     }
     if (in_flight.empty()) break;
     auto earliest_idle = RigClock::time_point::max();

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <random>
 
 namespace imurig::rig::module {
 
@@ -74,6 +75,12 @@ ModuleClient::ModuleClient(EventLoop& loop, ByteStream& stream, ClientOptions op
       options_(options),
       read_buffer_(8192),
       alive_(std::make_shared<bool>(true)) {
+  session_ = options_.session;
+  if (session_ == 0) {
+    // A new process must not pick the nonce of the one before it: the OS's entropy, not a seed.
+    std::random_device entropy;
+    while (session_ == 0) session_ = entropy();
+  }
   start_read();
 }
 
@@ -229,8 +236,25 @@ ClientError ModuleClient::error_from(const Answer& answer, fw::MessageType reque
                       fw::to_string(error.code), error.detail)};
 }
 
+ClientError ModuleClient::mismatch(fw::MessageType request, const std::string& what) const {
+  return {ClientError::Kind::kProtocol, fw::ErrorCode::kNone,
+          fmt::format("{}: the answer to {} does not answer what was asked: {} (an answer meant "
+                      "for another host session?)",
+                      port(), fw::to_string(request), what)};
+}
+
+std::optional<ClientError> ModuleClient::ensure_session() {
+  if (session_open_) return std::nullopt;
+  auto r = identify();
+  if (!r) return r.error();
+  return std::nullopt;
+}
+
 template <class Req, class Resp>
 Result<Resp> ModuleClient::transact(const Req& request, int* attempts_used) {
+  if constexpr (fw::is_state_changing(Req::kType)) {
+    if (auto e = ensure_session()) return *e;
+  }
   const std::uint16_t id = next_request_id();
   std::vector<std::uint8_t> frame(fw::max_encoded_frame_size(Req::kMaxPayloadSize));
   const std::size_t size = fw::encode_message(request, id, frame);
@@ -279,7 +303,16 @@ Result<Resp> ModuleClient::transact(const Req& request, int* attempts_used) {
 }
 
 Result<fw::IdentifyResponse> ModuleClient::identify() {
-  return transact<fw::IdentifyRequest, fw::IdentifyResponse>({});
+  fw::IdentifyRequest request;
+  request.session = session_;
+  auto r = transact<fw::IdentifyRequest, fw::IdentifyResponse>(request);
+  if (!r) return r;
+  if (r.value().session != session_) {
+    return mismatch(fw::MessageType::kIdentifyRequest,
+                    fmt::format("session {:#010x}, opened {:#010x}", r.value().session, session_));
+  }
+  session_open_ = true;
+  return r;
 }
 
 Result<fw::SensorConfig> ModuleClient::configure(const fw::SensorConfig& config) {
@@ -287,6 +320,10 @@ Result<fw::SensorConfig> ModuleClient::configure(const fw::SensorConfig& config)
   request.config = config;
   auto r = transact<fw::ConfigureRequest, fw::ConfigureResponse>(request);
   if (!r) return r.error();
+  // The module applies exactly the configuration asked for (PROTOCOL.md §3.5).
+  if (!(r.value().config == config)) {
+    return mismatch(fw::MessageType::kConfigureRequest, "another configuration is active");
+  }
   return r.value().config;
 }
 
@@ -304,6 +341,11 @@ Result<TimeSyncExchange> ModuleClient::time_sync(bool write_marker) {
   int attempts = 0;
   auto r = transact<fw::TimeSyncRequest, fw::TimeSyncResponse>(request, &attempts);
   if (!r) return r.error();
+  if (r.value().host_time_ns != request.host_time_ns) {
+    return mismatch(fw::MessageType::kTimeSyncRequest,
+                    fmt::format("host time {} ns echoed, sent {} ns", r.value().host_time_ns,
+                                request.host_time_ns));
+  }
   if (attempts > 1) {
     // The answer may belong to an earlier transmission (§4.2): its stamps can't be trusted.
     return ClientError{ClientError::Kind::kTimeout, fw::ErrorCode::kNone,
@@ -344,11 +386,25 @@ Result<fw::StartRecordingResponse> ModuleClient::start_recording(const std::stri
   fw::StartRecordingRequest request;
   request.name.assign(name);
   request.duration_ms = duration_ms;
-  return transact<fw::StartRecordingRequest, fw::StartRecordingResponse>(request);
+  auto r = transact<fw::StartRecordingRequest, fw::StartRecordingResponse>(request);
+  if (!r) return r;
+  if (r.value().name != request.name || r.value().duration_ms != duration_ms) {
+    return mismatch(fw::MessageType::kStartRecordingRequest,
+                    fmt::format("recording '{}' for {} ms started, asked '{}' for {} ms",
+                                r.value().name.view(), r.value().duration_ms, name, duration_ms));
+  }
+  return r;
 }
 
 Result<fw::StopRecordingResponse> ModuleClient::stop_recording() {
-  return transact<fw::StopRecordingRequest, fw::StopRecordingResponse>({});
+  auto r = transact<fw::StopRecordingRequest, fw::StopRecordingResponse>({});
+  if (!r) return r;
+  if (r.value().was_recording && (r.value().recording.flags & fw::kRecordingActive) != 0) {
+    return mismatch(fw::MessageType::kStopRecordingRequest,
+                    fmt::format("recording '{}' reported still active",
+                                r.value().recording.name.view()));
+  }
+  return r;
 }
 
 Result<fw::StatusResponse> ModuleClient::status() {
@@ -366,6 +422,11 @@ Result<std::vector<fw::RecordingInfo>> ModuleClient::list_recordings() {
       request.first_index = static_cast<std::uint16_t>(all.size());
       auto page = transact<fw::ListRecordingsRequest, fw::ListRecordingsResponse>(request);
       if (!page) return page.error();
+      if (page.value().first_index != request.first_index) {
+        return mismatch(fw::MessageType::kListRecordingsRequest,
+                        fmt::format("page from {} answered, asked from {}",
+                                    page.value().first_index, request.first_index));
+      }
       if (generation && *generation != page.value().generation) {
         consistent = false;
         break;
@@ -388,6 +449,10 @@ Result<Done> ModuleClient::delete_recording(const std::string& name) {
   }
   auto r = transact<fw::DeleteRecordingRequest, fw::DeleteRecordingResponse>(request);
   if (!r) return r.error();
+  if (r.value().name != request.name) {
+    return mismatch(fw::MessageType::kDeleteRecordingRequest,
+                    fmt::format("recording '{}' deleted, asked '{}'", r.value().name.view(), name));
+  }
   return Done{};
 }
 
@@ -398,6 +463,8 @@ Result<std::uint32_t> ModuleClient::stream(
   start.decimation = std::max<std::uint16_t>(1, decimation);
   start.duration_ms = static_cast<std::uint32_t>(
       std::chrono::duration_cast<std::chrono::milliseconds>(duration).count());
+  // The session first: its Identify must not take the id the stream frames will carry.
+  if (auto e = ensure_session()) return *e;
   stream_frames_ = 0;
   on_stream_ = on_records;
   stream_id_ = static_cast<std::uint16_t>(last_request_id_ == 65535 ? 1 : last_request_id_ + 1);
@@ -405,6 +472,13 @@ Result<std::uint32_t> ModuleClient::stream(
   if (!r) {
     on_stream_ = nullptr;
     return r.error();
+  }
+  if (r.value().decimation != start.decimation || r.value().duration_ms != start.duration_ms) {
+    on_stream_ = nullptr;
+    return mismatch(fw::MessageType::kStreamStartRequest,
+                    fmt::format("stream of every {}. sample for {} ms started, asked {} for {} ms",
+                                r.value().decimation, r.value().duration_ms, start.decimation,
+                                start.duration_ms));
   }
   loop_.run_for(duration);
   auto stop = transact<fw::StreamStopRequest, fw::StreamStopResponse>({});

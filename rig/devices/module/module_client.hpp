@@ -3,7 +3,12 @@
 // engine thread; each runs the EventLoop until its answer arrives (so simulators keep running).
 //
 // Retries follow PROTOCOL.md §4: a retry reuses the request id and payload, so state-changing
-// requests are answered from the module's response cache and never executed twice.
+// requests are answered from the module's response cache and never executed twice. Each client
+// is one host session (§4.2): before its first state-changing request it sends Identify with a
+// random session nonce, so the module forgets the answers cached for an earlier host process
+// (which used the same request ids). Every answer is checked against what was asked (the echoed
+// name, duration, host time, configuration, page): a mismatch is a protocol error, never taken
+// for success.
 #pragma once
 
 #include <cstdint>
@@ -26,6 +31,7 @@ using namespace std::chrono_literals;
 struct ClientOptions {
   RigClock::duration answer_timeout = 250ms;  // PROTOCOL.md §4.1 suggestion
   int max_retries = 5;
+  std::uint32_t session = 0;  // host session nonce (PROTOCOL.md §4.2); 0: drawn at random
 };
 
 struct ClientStats {
@@ -103,6 +109,9 @@ class ModuleClient {
 
   template <class Req, class Resp>
   Result<Resp> transact(const Req& request, int* attempts_used = nullptr);
+  // Opens this client's session on the module once (Identify with the nonce).
+  std::optional<ClientError> ensure_session();
+  ClientError mismatch(fw::MessageType request, const std::string& what) const;
   std::uint16_t next_request_id();
   void send_frame(std::vector<std::uint8_t> frame);
   void start_read();
@@ -120,6 +129,8 @@ class ModuleClient {
   std::shared_ptr<bool> alive_;
   std::optional<std::error_code> link_error_;
   std::uint16_t last_request_id_ = 0;
+  std::uint32_t session_ = 0;
+  bool session_open_ = false;
   std::map<std::uint16_t, Answer> answers_;  // by request id, for the waiting transact()
   std::uint16_t awaited_id_ = 0;
   std::uint16_t stream_id_ = 0;

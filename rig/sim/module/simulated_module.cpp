@@ -343,6 +343,7 @@ struct SimulatedModule::Impl {
     const std::size_t n = std::min(out.size(), rx_fifo.size());
     std::copy_n(rx_fifo.begin(), n, out.begin());
     rx_fifo.erase(rx_fifo.begin(), rx_fifo.begin() + static_cast<std::ptrdiff_t>(n));
+    cpu.charge(config.costs.decode_per_byte * static_cast<std::int64_t>(n));
     return n;
   }
 

@@ -46,6 +46,8 @@ struct ModuleCosts {
   std::chrono::nanoseconds usb_write_per_byte{200};
   // Cortex-M3 at 84 MHz: CRC-32 + COBS of outgoing frames, ~12 cycles per byte.
   std::chrono::nanoseconds encode_per_byte{150};
+  // Decoding received bytes (COBS + CRC-32 as they arrive), the same ~12 cycles per byte.
+  std::chrono::nanoseconds decode_per_byte{150};
   // SD card over SPI: one 512-byte block write, read, a sync (directory entry + FAT update), and
   // opening/creating a file.
   std::chrono::nanoseconds storage_block_write{2'000'000};

@@ -169,7 +169,9 @@ TEST(FirmwareModule, ALateInterruptSkipsSlotsAndReportsThem) {
   EXPECT_GE(r.dropped_imu_samples, 2u);
   EXPECT_LE(r.dropped_imu_samples, 3u);
   EXPECT_EQ(c.imu.size() + r.dropped_imu_samples, 100u);
-  EXPECT_EQ(b.module->status().dropped_samples, r.dropped_imu_samples);
+  // The sampler came late, storage did not lag: counted apart (PROTOCOL.md §3.9).
+  EXPECT_EQ(b.module->status().missed_samples, r.dropped_imu_samples);
+  EXPECT_EQ(b.module->status().dropped_samples, 0u);
   ASSERT_EQ(c.events.size(), 1u);
   EXPECT_EQ(c.events[0].kind, rec::EventKind::kImuSamplesDropped);
 }
@@ -227,7 +229,7 @@ TEST(FirmwareModule, UnknownTypesAndOtherVersionsGetClearErrors) {
   h.request_id = 5;
   f.resize(encode_frame(h, {}, {}, f));
   b.link.rx.insert(b.link.rx.end(), f.begin(), f.end());
-  h.version = 2;
+  h.version = 3;
   h.type = MessageType::kStatusRequest;
   h.request_id = 6;
   f.resize(64);
@@ -241,7 +243,7 @@ TEST(FirmwareModule, UnknownTypesAndOtherVersionsGetClearErrors) {
   EXPECT_EQ(e.request_type, 0x33);
   ASSERT_EQ(decode_message(b.frames[1].view(), e), DecodeStatus::kOk);
   EXPECT_EQ(e.code, ErrorCode::kUnsupportedVersion);
-  EXPECT_EQ(e.detail, 2u);
+  EXPECT_EQ(e.detail, 3u);
 }
 
 TEST(FirmwareModule, TheModuleClockExtendsAcrossThe32BitWrap) {

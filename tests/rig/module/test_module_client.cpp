@@ -27,6 +27,36 @@ TEST(ModuleClient, IdentifiesAndConfiguresTheSimulatedModule) {
   EXPECT_EQ(read.value(), config);
 }
 
+TEST(ModuleClient, TwoHostProcessesBothStartingAtIdOneGetTheirOwnAnswers) {
+  // `rig module record A`, `rig module stop`, then another process's `record B` and `stop`:
+  // each process is a client of its own, numbering its requests from 1.
+  ModuleTestRig rig("client_two_processes");
+  {
+    ModuleClient first(*rig.loop, *rig.host);
+    auto a = first.start_recording("A");
+    ASSERT_TRUE(a) << a.error().message;
+    rig.loop->run_for(std::chrono::milliseconds(500));
+    auto stop = first.stop_recording();
+    ASSERT_TRUE(stop) << stop.error().message;
+    ASSERT_TRUE(stop.value().was_recording);
+  }
+  ModuleClient second(*rig.loop, *rig.host);
+  auto b = second.start_recording("B");
+  ASSERT_TRUE(b) << b.error().message;
+  EXPECT_EQ(b.value().name.view(), "B");
+  rig.loop->run_for(std::chrono::milliseconds(500));
+  auto stop = second.stop_recording();
+  ASSERT_TRUE(stop) << stop.error().message;
+  ASSERT_TRUE(stop.value().was_recording);
+  EXPECT_EQ(stop.value().recording.name.view(), "B");  // its own stop, not A's cached one
+  auto status = second.status();
+  ASSERT_TRUE(status);
+  EXPECT_EQ(status.value().state, fw::ModuleState::kIdle);
+  auto list = second.list_recordings();
+  ASSERT_TRUE(list);
+  ASSERT_EQ(list.value().size(), 2u);
+}
+
 TEST(ModuleClient, ClockFitRecoversOffsetAndRate) {
   sim::SimulatedModuleConfig config;
   config.clock_ppm = 50.0;
