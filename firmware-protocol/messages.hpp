@@ -212,16 +212,16 @@ struct StatusResponse {
   std::uint8_t flags = 0;
   RecordingName recording;  // current or last recording; empty if none since boot
   std::uint64_t module_time_us = 0;
-  std::uint32_t elapsed_ms = 0;     // since the recording started
-  std::uint32_t imu_samples = 0;    // written
-  std::uint32_t mag_samples = 0;    // written (changed samples only)
-  std::uint32_t bytes_written = 0;  // file size so far
+  std::uint32_t elapsed_ms = 0;       // since the recording started
+  std::uint32_t imu_samples = 0;      // written
+  std::uint32_t mag_samples = 0;      // written (changed samples only)
+  std::uint32_t bytes_written = 0;    // file size so far
   std::uint32_t dropped_samples = 0;  // taken but not recorded: every block buffer waited for
                                       // the card (IMU + magnetometer)
   std::uint32_t missed_samples = 0;   // IMU grid slots never sampled: the sampler came a whole
                                       // period or more late
-  std::uint32_t sensor_errors = 0;   // failed or implausible I2C reads since boot
-  std::uint32_t storage_errors = 0;  // failed SD writes/syncs since boot
+  std::uint32_t sensor_errors = 0;    // failed or implausible I2C reads since boot
+  std::uint32_t storage_errors = 0;   // failed SD writes/syncs since boot
   bool operator==(const StatusResponse&) const = default;
 };
 

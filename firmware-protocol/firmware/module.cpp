@@ -110,11 +110,11 @@ PollHint Module::hint() {
   PollHint h;
   const bool rec_busy = rec_phase_ == RecPhase::kFinishing || rec_phase_ == RecPhase::kClosing ||
                         rec_phase_ == RecPhase::kWritingInfo;
-  h.more_work =
-      writer_.queued_blocks() > 0 || rec_busy || storage_phase_ == StoragePhase::kScanning ||
-      storage_phase_ == StoragePhase::kRecovering || rx_pos_ < rx_len_ || rx_link_maybe_more_ ||
-      job_count_ > 0 ||
-      tx_used_ > 0 || (rec_phase_ == RecPhase::kRecording && sampler_.recording_ended());
+  h.more_work = writer_.queued_blocks() > 0 || rec_busy ||
+                storage_phase_ == StoragePhase::kScanning ||
+                storage_phase_ == StoragePhase::kRecovering || rx_pos_ < rx_len_ ||
+                rx_link_maybe_more_ || job_count_ > 0 || tx_used_ > 0 ||
+                (rec_phase_ == RecPhase::kRecording && sampler_.recording_ended());
   const std::uint32_t now = hal_.clock.now_us();
   auto wake = [&h, now](std::uint32_t t) {
     if (!h.has_wake || static_cast<std::int32_t>(t - h.wake_tick) < 0) {
@@ -553,8 +553,8 @@ void Module::step_request() {
       rx_link_maybe_more_ = rx_len_ == rx_chunk_.size();
       if (rx_len_ == 0) return;
     }
-    const FrameDecoder::FeedResult r = decoder_.feed(
-        std::span<const std::uint8_t>(rx_chunk_).subspan(rx_pos_, rx_len_ - rx_pos_));
+    const FrameDecoder::FeedResult r =
+        decoder_.feed(std::span<const std::uint8_t>(rx_chunk_).subspan(rx_pos_, rx_len_ - rx_pos_));
     rx_pos_ += r.consumed;
     looked_at += r.consumed;
     if (r.status == FrameStatus::kFrame || r.status == FrameStatus::kUnsupportedVersion) {
@@ -680,8 +680,7 @@ void Module::dispatch(const FrameView& frame) {
     }
     // A retry (same id and payload, same session) of a request still executing: its answer
     // follows when it completes.
-    if (configure_pending_ && request_key_ == configure_key_ &&
-        session_ == configure_session_) {
+    if (configure_pending_ && request_key_ == configure_key_ && session_ == configure_session_) {
       return;
     }
     if (stop_pending_ && request_key_ == stop_key_ && session_ == stop_session_) return;

@@ -271,8 +271,8 @@ class Module {
   std::array<std::uint8_t, kTxBufferSize> tx_{};
   std::size_t tx_used_ = 0;
   ResponseCache cache_;
-  std::uint32_t session_ = 0;  // the host session nonce (Identify); 0: none since boot
-  RequestKey request_key_{};   // of the request being handled
+  std::uint32_t session_ = 0;   // the host session nonce (Identify); 0: none since boot
+  RequestKey request_key_{};    // of the request being handled
   RequestKey configure_key_{};  // of the pending Configure / Stop (their answers are deferred)
   std::uint32_t configure_session_ = 0;
   RequestKey stop_key_{};

@@ -51,10 +51,10 @@ struct DownloadState {
 struct DownloadReport {
   std::uint32_t size = 0;
   std::uint32_t crc32 = 0;
-  std::uint64_t requests = 0;       // ReadBlock requests sent in this attempt
-  std::uint64_t blocks = 0;         // blocks received (duplicates included)
+  std::uint64_t requests = 0;        // ReadBlock requests sent in this attempt
+  std::uint64_t blocks = 0;          // blocks received (duplicates included)
   std::uint64_t foreign_blocks = 0;  // blocks answering no range of this download (ignored)
-  std::uint64_t bytes_resumed = 0;  // bytes that were already present when this attempt began
+  std::uint64_t bytes_resumed = 0;   // bytes that were already present when this attempt began
   std::uint16_t final_block_size = 0;
   double seconds = 0.0;  // rig time of this attempt
 };

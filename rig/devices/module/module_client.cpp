@@ -400,9 +400,9 @@ Result<fw::StopRecordingResponse> ModuleClient::stop_recording() {
   auto r = transact<fw::StopRecordingRequest, fw::StopRecordingResponse>({});
   if (!r) return r;
   if (r.value().was_recording && (r.value().recording.flags & fw::kRecordingActive) != 0) {
-    return mismatch(fw::MessageType::kStopRecordingRequest,
-                    fmt::format("recording '{}' reported still active",
-                                r.value().recording.name.view()));
+    return mismatch(
+        fw::MessageType::kStopRecordingRequest,
+        fmt::format("recording '{}' reported still active", r.value().recording.name.view()));
   }
   return r;
 }

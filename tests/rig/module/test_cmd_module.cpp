@@ -53,7 +53,7 @@ TEST_F(RigModuleCli, IdentifyStatusAndConfigOfTheBootedModule) {
   const CommandResult id = rig("--json identify");
   ASSERT_EQ(id.exit_code, 0) << id.out;
   const auto j = nlohmann::json::parse(id.out);
-  EXPECT_EQ(j["protocol_version"], 1);
+  EXPECT_EQ(j["protocol_version"], 2);
   EXPECT_EQ(j["bno055_chip_id"], "0xa0");  // the simulated module has booted before it answers
   EXPECT_GT(j["storage_free_bytes"].get<std::uint64_t>(), 0u);
 

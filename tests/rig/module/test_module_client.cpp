@@ -188,13 +188,13 @@ TEST(ModuleClient, NewerProtocolVersionGivesAClearError) {
   auto host = pipe.host_end();
   auto device = pipe.device_end();
   ModuleClient client(loop, *host);
-  // A peer that answers everything with a version-2 identify response.
+  // A peer that answers everything with a version-3 identify response.
   std::array<std::uint8_t, 256> in{};
   std::function<void()> serve = [&] {
     device->async_read_some(in, [&](const std::error_code& ec, std::size_t) {
       if (ec) return;
       fw::FrameHeader header;
-      header.version = 2;
+      header.version = 3;
       header.type = fw::MessageType::kIdentifyResponse;
       header.request_id = 1;
       std::array<std::uint8_t, 64> payload{};
@@ -208,7 +208,7 @@ TEST(ModuleClient, NewerProtocolVersionGivesAClearError) {
   auto id = client.identify();
   ASSERT_FALSE(id);
   EXPECT_EQ(id.error().kind, ClientError::Kind::kProtocol);
-  EXPECT_NE(id.error().message.find("version 2"), std::string::npos) << id.error().message;
+  EXPECT_NE(id.error().message.find("version 3"), std::string::npos) << id.error().message;
 }
 
 }  // namespace

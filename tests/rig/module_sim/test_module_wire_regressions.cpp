@@ -120,7 +120,8 @@ TEST_F(WireRegressionTest, DeletingAFinishedRecordingLeavesTheActiveOneUndisturb
   ASSERT_GT(before->size_bytes, 0u);
 
   // The entry right before the active one in the module's table goes.
-  ASSERT_TRUE(link_->call<fw::DeleteRecordingResponse>(fw::DeleteRecordingRequest{wire_name("old")}));
+  ASSERT_TRUE(
+      link_->call<fw::DeleteRecordingResponse>(fw::DeleteRecordingRequest{wire_name("old")}));
   const std::vector<fw::RecordingInfo> listing = link_->list();
   ASSERT_EQ(listing.size(), 1u);
   const fw::RecordingInfo& after = listing[0];
@@ -145,8 +146,7 @@ TEST_F(WireRegressionTest, DeletingAFinishedRecordingLeavesTheActiveOneUndisturb
   EXPECT_EQ(*closed, stop->recording);
 
   // Its blocks download (no kBusy) and decode complete, as listed.
-  const std::vector<std::uint8_t> file =
-      link_->download("live", closed->size_bytes, 4096, 16);
+  const std::vector<std::uint8_t> file = link_->download("live", closed->size_bytes, 4096, 16);
   ASSERT_EQ(file.size(), closed->size_bytes);
   EXPECT_EQ(crc_of(file), closed->crc32);
   const DecodedFile decoded = decode_file(file);

@@ -215,7 +215,7 @@ TEST(RigSimOverPty, ModuleRecordsAndDownloadsOverItsOwnPty) {
 
   const std::string id = run_rig_command("module", port + "identify");
   EXPECT_EQ(id.rfind("exit 0", 0), 0u) << id;
-  EXPECT_NE(id.find("protocol_version       1"), std::string::npos) << id;
+  EXPECT_NE(id.find("protocol_version       2"), std::string::npos) << id;
   EXPECT_NE(id.find("bno055_chip_id         0xa0"), std::string::npos) << id;
 
   const std::string rec = run_rig_command("module", port + "record pty1 --duration 1");
@@ -260,9 +260,9 @@ TEST(RigSimOverPty, SmokeCampaignRunsOverRealSerialPorts) {
     rig_toml << "[turntable]\nport = \"" << table_url << "\"\n[module]\nport = \"" << module_url
              << "\"\n";
   }
-  const std::string out =
-      run_rig_command("run", "smoke --rig " + (dir / "rig.toml").string() +
-                         " --time-scale 20 --quiet --threads 1 --db " + (dir / "rig.db").string());
+  const std::string out = run_rig_command("run", "smoke --rig " + (dir / "rig.toml").string() +
+                                                     " --time-scale 20 --quiet --threads 1 --db " +
+                                                     (dir / "rig.db").string());
   EXPECT_EQ(out.rfind("exit 0", 0), 0u) << out;
   EXPECT_NE(out.find("complete"), std::string::npos) << out;
   EXPECT_NE(out.find("eskf-lever"), std::string::npos) << out;
