@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <deque>
+
 #include "firmware-protocol/crc32.hpp"
 #include "firmware-protocol/message_codec.hpp"
 #include "rig/devices/module/download.hpp"
@@ -179,6 +181,54 @@ TEST(ModuleClient, ResumedDownloadFetchesOnlyTheMissingBlocks) {
   EXPECT_LE(second.value().blocks, missing_blocks + 2);
   EXPECT_EQ(testing::read_bytes(out), testing::read_bytes(rig.module_file("part")));
   EXPECT_FALSE(std::filesystem::exists(out.string() + ".part"));
+}
+
+TEST(ModuleClient, AnAnswerThatDoesNotAnswerWhatWasAskedIsAProtocolError) {
+  set_time_mode(TimeMode::kVirtual);
+  EventLoop loop;
+  MemoryPipe pipe(loop, {});
+  auto host = pipe.host_end();
+  auto device = pipe.device_end();
+  ClientOptions options;
+  options.session = 0x1234'5678u;
+  ModuleClient client(loop, *host, options);
+  // A peer that opens the session and then answers every StartRecording with recording "A"
+  // (e.g. the cached answer of another host's request).
+  std::array<std::uint8_t, 256> in{};
+  fw::StaticFrameDecoder<> decoder;
+  std::deque<std::vector<std::uint8_t>> out;  // frames stay put while being written
+  std::function<void()> serve = [&] {
+    device->async_read_some(in, [&](const std::error_code& ec, std::size_t n) {
+      if (ec) return;
+      std::span<const std::uint8_t> bytes(in.data(), n);
+      while (!bytes.empty()) {
+        const auto r = decoder->feed(bytes);
+        bytes = bytes.subspan(r.consumed);
+        if (r.status != fw::FrameStatus::kFrame) continue;
+        const fw::FrameHeader h = decoder->frame().header;
+        std::vector<std::uint8_t> frame(fw::kMaxEncodedFrameSize);
+        if (h.type == fw::MessageType::kIdentifyRequest) {
+          fw::IdentifyResponse id;
+          id.session = options.session;
+          frame.resize(fw::encode_message(id, h.request_id, frame));
+        } else {
+          fw::StartRecordingResponse start;
+          start.name.assign("A");
+          frame.resize(fw::encode_message(start, h.request_id, frame));
+        }
+        out.push_back(std::move(frame));
+        device->async_write(out.back(), [](auto, auto) {});
+      }
+      serve();
+    });
+  };
+  serve();
+  auto started = client.start_recording("B");
+  ASSERT_FALSE(started);
+  EXPECT_EQ(started.error().kind, ClientError::Kind::kProtocol);
+  EXPECT_NE(started.error().message.find("'A'"), std::string::npos) << started.error().message;
+  EXPECT_NE(started.error().message.find("asked 'B'"), std::string::npos)
+      << started.error().message;
 }
 
 TEST(ModuleClient, NewerProtocolVersionGivesAClearError) {
