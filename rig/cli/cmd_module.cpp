@@ -180,9 +180,9 @@ void run_record(const ModuleOptions& options) {
   auto s = open_session(options);
   const auto duration_ms = static_cast<std::uint32_t>(options.duration_s * 1000.0);
   const auto& started = checked(s.client->start_recording(options.name, duration_ms));
-  std::cout << fmt::format("recording '{}' started (id {}, {} s)\n", started.name.view(),
+  std::cout << fmt::format("recording '{}' started (id {}, {})\n", started.name.view(),
                            started.recording_id,
-                           duration_ms ? fmt::format("{}", options.duration_s) : "until stopped");
+                           duration_ms ? fmt::format("{} s", options.duration_s) : "until stopped");
   if (s.simulated_link && duration_ms > 0) {
     // The simulated module exists only in this process: let the recording run to its end.
     s.loop->run_for(std::chrono::milliseconds(duration_ms + 1000));
