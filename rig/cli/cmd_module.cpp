@@ -140,7 +140,8 @@ void run_identify(const ModuleOptions& options) {
                   {"bno055_sw_revision", fmt::format("0x{:04x}", id.sensor.sw_revision)},
                   {"storage_capacity_bytes", id.storage_capacity_bytes},
                   {"storage_free_bytes", id.storage_free_bytes},
-                  {"max_block_size", id.max_block_size}});
+                  {"max_block_size", id.max_block_size},
+                  {"session", fmt::format("0x{:08x}", id.session)}});
 }
 
 void run_status(const ModuleOptions& options) {
@@ -152,7 +153,8 @@ void run_status(const ModuleOptions& options) {
                   {"imu_samples", st.imu_samples},
                   {"mag_samples", st.mag_samples},
                   {"bytes_written", st.bytes_written},
-                  {"dropped_samples", st.dropped_samples},
+                  {"dropped_samples", st.dropped_samples},  // storage lagged
+                  {"missed_samples", st.missed_samples},    // the sampler came late
                   {"sensor_ok", (st.flags & fw::kStatusSensorOk) != 0},
                   {"storage_ok", (st.flags & fw::kStatusStorageOk) != 0},
                   {"sensor_errors", st.sensor_errors},
@@ -178,9 +180,9 @@ void run_record(const ModuleOptions& options) {
   auto s = open_session(options);
   const auto duration_ms = static_cast<std::uint32_t>(options.duration_s * 1000.0);
   const auto& started = checked(s.client->start_recording(options.name, duration_ms));
-  std::cout << fmt::format("recording '{}' started (id {}, {} s)\n", started.name.view(),
+  std::cout << fmt::format("recording '{}' started (id {}, {})\n", started.name.view(),
                            started.recording_id,
-                           duration_ms ? fmt::format("{}", options.duration_s) : "until stopped");
+                           duration_ms ? fmt::format("{} s", options.duration_s) : "until stopped");
   if (s.simulated_link && duration_ms > 0) {
     // The simulated module exists only in this process: let the recording run to its end.
     s.loop->run_for(std::chrono::milliseconds(duration_ms + 1000));

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <deque>
+
 #include "firmware-protocol/crc32.hpp"
 #include "firmware-protocol/message_codec.hpp"
 #include "rig/devices/module/download.hpp"
@@ -25,6 +27,36 @@ TEST(ModuleClient, IdentifiesAndConfiguresTheSimulatedModule) {
   auto read = rig.client->read_config();
   ASSERT_TRUE(read);
   EXPECT_EQ(read.value(), config);
+}
+
+TEST(ModuleClient, TwoHostProcessesBothStartingAtIdOneGetTheirOwnAnswers) {
+  // `rig module record A`, `rig module stop`, then another process's `record B` and `stop`:
+  // each process is a client of its own, numbering its requests from 1.
+  ModuleTestRig rig("client_two_processes");
+  {
+    ModuleClient first(*rig.loop, *rig.host);
+    auto a = first.start_recording("A");
+    ASSERT_TRUE(a) << a.error().message;
+    rig.loop->run_for(std::chrono::milliseconds(500));
+    auto stop = first.stop_recording();
+    ASSERT_TRUE(stop) << stop.error().message;
+    ASSERT_TRUE(stop.value().was_recording);
+  }
+  ModuleClient second(*rig.loop, *rig.host);
+  auto b = second.start_recording("B");
+  ASSERT_TRUE(b) << b.error().message;
+  EXPECT_EQ(b.value().name.view(), "B");
+  rig.loop->run_for(std::chrono::milliseconds(500));
+  auto stop = second.stop_recording();
+  ASSERT_TRUE(stop) << stop.error().message;
+  ASSERT_TRUE(stop.value().was_recording);
+  EXPECT_EQ(stop.value().recording.name.view(), "B");  // its own stop, not A's cached one
+  auto status = second.status();
+  ASSERT_TRUE(status);
+  EXPECT_EQ(status.value().state, fw::ModuleState::kIdle);
+  auto list = second.list_recordings();
+  ASSERT_TRUE(list);
+  ASSERT_EQ(list.value().size(), 2u);
 }
 
 TEST(ModuleClient, ClockFitRecoversOffsetAndRate) {
@@ -151,6 +183,54 @@ TEST(ModuleClient, ResumedDownloadFetchesOnlyTheMissingBlocks) {
   EXPECT_FALSE(std::filesystem::exists(out.string() + ".part"));
 }
 
+TEST(ModuleClient, AnAnswerThatDoesNotAnswerWhatWasAskedIsAProtocolError) {
+  set_time_mode(TimeMode::kVirtual);
+  EventLoop loop;
+  MemoryPipe pipe(loop, {});
+  auto host = pipe.host_end();
+  auto device = pipe.device_end();
+  ClientOptions options;
+  options.session = 0x1234'5678u;
+  ModuleClient client(loop, *host, options);
+  // A peer that opens the session and then answers every StartRecording with recording "A"
+  // (e.g. the cached answer of another host's request).
+  std::array<std::uint8_t, 256> in{};
+  fw::StaticFrameDecoder<> decoder;
+  std::deque<std::vector<std::uint8_t>> out;  // frames stay put while being written
+  std::function<void()> serve = [&] {
+    device->async_read_some(in, [&](const std::error_code& ec, std::size_t n) {
+      if (ec) return;
+      std::span<const std::uint8_t> bytes(in.data(), n);
+      while (!bytes.empty()) {
+        const auto r = decoder->feed(bytes);
+        bytes = bytes.subspan(r.consumed);
+        if (r.status != fw::FrameStatus::kFrame) continue;
+        const fw::FrameHeader h = decoder->frame().header;
+        std::vector<std::uint8_t> frame(fw::kMaxEncodedFrameSize);
+        if (h.type == fw::MessageType::kIdentifyRequest) {
+          fw::IdentifyResponse id;
+          id.session = options.session;
+          frame.resize(fw::encode_message(id, h.request_id, frame));
+        } else {
+          fw::StartRecordingResponse start;
+          start.name.assign("A");
+          frame.resize(fw::encode_message(start, h.request_id, frame));
+        }
+        out.push_back(std::move(frame));
+        device->async_write(out.back(), [](auto, auto) {});
+      }
+      serve();
+    });
+  };
+  serve();
+  auto started = client.start_recording("B");
+  ASSERT_FALSE(started);
+  EXPECT_EQ(started.error().kind, ClientError::Kind::kProtocol);
+  EXPECT_NE(started.error().message.find("'A'"), std::string::npos) << started.error().message;
+  EXPECT_NE(started.error().message.find("asked 'B'"), std::string::npos)
+      << started.error().message;
+}
+
 TEST(ModuleClient, NewerProtocolVersionGivesAClearError) {
   set_time_mode(TimeMode::kVirtual);
   EventLoop loop;
@@ -158,13 +238,13 @@ TEST(ModuleClient, NewerProtocolVersionGivesAClearError) {
   auto host = pipe.host_end();
   auto device = pipe.device_end();
   ModuleClient client(loop, *host);
-  // A peer that answers everything with a version-2 identify response.
+  // A peer that answers everything with a version-3 identify response.
   std::array<std::uint8_t, 256> in{};
   std::function<void()> serve = [&] {
     device->async_read_some(in, [&](const std::error_code& ec, std::size_t) {
       if (ec) return;
       fw::FrameHeader header;
-      header.version = 2;
+      header.version = 3;
       header.type = fw::MessageType::kIdentifyResponse;
       header.request_id = 1;
       std::array<std::uint8_t, 64> payload{};
@@ -178,7 +258,7 @@ TEST(ModuleClient, NewerProtocolVersionGivesAClearError) {
   auto id = client.identify();
   ASSERT_FALSE(id);
   EXPECT_EQ(id.error().kind, ClientError::Kind::kProtocol);
-  EXPECT_NE(id.error().message.find("version 2"), std::string::npos) << id.error().message;
+  EXPECT_NE(id.error().message.find("version 3"), std::string::npos) << id.error().message;
 }
 
 }  // namespace
