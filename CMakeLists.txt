@@ -5,6 +5,11 @@ set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# The Python module (python/) links the static libraries into a shared object, so they are
+# position independent; without semantic interposition -fPIC code inlines and calls as -fPIE
+# code does (Debian's default), so the filters lose nothing.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+add_compile_options(-fno-semantic-interposition)
 
 option(IMURIG_WERROR "Treat warnings as errors" OFF)
 option(IMURIG_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
@@ -12,6 +17,8 @@ option(IMURIG_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(IMURIG_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(IMURIG_BUILD_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 
+include(GNUInstallDirs)
+include(cmake/Version.cmake)
 include(cmake/BuildSpeed.cmake)
 include(cmake/Warnings.cmake)
 include(cmake/Sanitizers.cmake)
@@ -35,6 +42,8 @@ add_subdirectory(estimators)
 add_subdirectory(sequences)
 add_subdirectory(db)
 add_subdirectory(rig)
+add_subdirectory(python)
+include(cmake/Install.cmake)
 
 if(IMURIG_BUILD_TESTS)
   enable_testing()

@@ -4,8 +4,11 @@
 file(GLOB_RECURSE IMURIG_FW_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 list(FILTER IMURIG_FW_SOURCES EXCLUDE REGEX "/arduino/")
 add_library(imurig_firmware_protocol STATIC ${IMURIG_FW_SOURCES})
-target_include_directories(imurig_firmware_protocol PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(imurig_firmware_protocol PRIVATE imurig_warnings)
+add_library(imurig::firmware_protocol ALIAS imurig_firmware_protocol)
+set_target_properties(imurig_firmware_protocol PROPERTIES EXPORT_NAME firmware_protocol)
+target_include_directories(imurig_firmware_protocol PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/imurig>)
+target_link_libraries(imurig_firmware_protocol PRIVATE $<BUILD_INTERFACE:imurig_warnings>)
 
 # The Cortex-M3 compile check (issue 4): compiles this library freestanding with
 # arm-none-eabi-g++ (-mcpu=cortex-m3 -mthumb -fno-exceptions -fno-rtti -Os) and reports its code

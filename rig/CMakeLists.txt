@@ -3,11 +3,21 @@
 file(GLOB_RECURSE IMURIG_RIG_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 list(FILTER IMURIG_RIG_SOURCES EXCLUDE REGEX "/rig/cli/")
 add_library(imurig_rig STATIC ${IMURIG_RIG_SOURCES})
-target_include_directories(imurig_rig PUBLIC ${PROJECT_SOURCE_DIR})
+add_library(imurig::rig ALIAS imurig_rig)
+# The git commit, rewritten at build time only when it changes (cmake/Version.cmake); kept out of
+# the unity batches so a new commit recompiles one small file.
+target_sources(imurig_rig PRIVATE ${IMURIG_BUILD_COMMIT_SOURCE})
+set_source_files_properties(${IMURIG_BUILD_COMMIT_SOURCE} PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON
+  GENERATED ON)
+add_dependencies(imurig_rig imurig_build_commit)
+target_include_directories(imurig_rig PRIVATE ${IMURIG_GENERATED_DIR})
+set_target_properties(imurig_rig PROPERTIES EXPORT_NAME rig)
+target_include_directories(imurig_rig PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/imurig>)
 target_link_libraries(imurig_rig PUBLIC imurig_estimators imurig_firmware_protocol
   imurig_sequences imurig_db
   nlohmann_json::nlohmann_json fmt::fmt yaml-cpp Boost::boost Threads::Threads
-  PkgConfig::libserialport PRIVATE imurig_warnings)
+  PkgConfig::libserialport PRIVATE $<BUILD_INTERFACE:imurig_warnings>)
 # Asio: no deprecated interfaces; std::error_code-compatible errors.
 # BOOST_ASIO_DISABLE_TIMERFD: the epoll reactor then waits with epoll's own timeout instead of
 # re-arming a timerfd on every timer change, one system call less per timer (simulated runs arm

@@ -16,6 +16,8 @@ packages=(
   gnuplot-nox sqlite3 chromium
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
+  # the Python module (python/, docs/python.md) and its test with the system python3
+  pybind11-dev python3-dev python3-numpy
   # Cortex-M3 compile check of firmware-protocol/ (compile only; no newlib link)
   gcc-arm-none-eabi libnewlib-arm-none-eabi libnewlib-dev libstdc++-arm-none-eabi-dev
 )

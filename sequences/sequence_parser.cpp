@@ -514,6 +514,16 @@ Campaign parse_campaign_string(std::string_view text, std::string file_name) {
 }
 
 std::filesystem::path shipped_sequences_dir() {
+  // An installed program (PREFIX/bin/rig) reads the campaigns installed beside it
+  // (PREFIX/share/imurig/sequences, cmake/Install.cmake); a program in the build tree reads the
+  // source tree's.
+  std::error_code ec;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const std::filesystem::path installed =
+        exe.parent_path().parent_path() / IMURIG_INSTALL_DATADIR / "imurig" / "sequences";
+    if (std::filesystem::is_directory(installed, ec)) return installed;
+  }
   return IMURIG_SEQUENCES_DIR;
 }
 

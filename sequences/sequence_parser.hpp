@@ -20,7 +20,8 @@ Campaign parse_campaign_file(const std::filesystem::path& path);
 Campaign parse_campaign_string(std::string_view text, std::string file_name = "<string>");
 
 /// The folder of the shipped campaigns (table4.toml, simulation6.toml, allan-static.toml,
-/// smoke.toml): IMURIG_SEQUENCES_DIR at build time.
+/// smoke.toml): PREFIX/share/imurig/sequences for an installed program in PREFIX/bin, else the
+/// source tree's sequences/ (IMURIG_SEQUENCES_DIR at build time).
 std::filesystem::path shipped_sequences_dir();
 
 /// `arg` itself when it names an existing file; otherwise a shipped campaign by name ("table4"

@@ -22,3 +22,22 @@ imurig_test_suite(test_sequences sequences imurig_sequences imurig_rig)
 imurig_test_suite(test_db db imurig_db imurig_rig)
 imurig_test_suite(test_firmware_protocol firmware-protocol imurig_firmware_protocol imurig_rig)
 imurig_test_suite(test_robustness robustness imurig_rig)
+
+# Optimised build only (a sanitized shared object cannot load into an uninstrumented python3,
+# and installing a sanitized tree proves nothing more).
+if(NOT IMURIG_SANITIZE)
+  # The Python module (python/) against the `rig` of the same build, with the system python3.
+  # Fails (never skips) when the module was not built: the message says what to install.
+  if(NOT IMURIG_PYTHON_EXECUTABLE)
+    set(IMURIG_PYTHON_EXECUTABLE /usr/bin/python3)
+  endif()
+  add_test(NAME Python.imurig
+    COMMAND ${IMURIG_PYTHON_EXECUTABLE} -m unittest -v test_imurig
+    WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(Python.imurig PROPERTIES ENVIRONMENT
+    "PYTHONPATH=${IMURIG_PYTHON_MODULE_DIR};IMURIG_RIG_EXE=$<TARGET_FILE:rig>;PYTHONDONTWRITEBYTECODE=1")
+  # `cmake --install` into a scratch prefix, then a consumer built with find_package(imurig).
+  add_test(NAME Install.FindPackageConsumer
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.sh ${PROJECT_BINARY_DIR}
+      ${PROJECT_SOURCE_DIR})
+endif()

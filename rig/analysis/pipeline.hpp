@@ -42,12 +42,10 @@
 #include "estimators/replay.hpp"
 #include "rig/analysis/allan_report.hpp"
 #include "rig/analysis/hard_iron.hpp"
+#include "rig/common/version.hpp"
 #include "rig/module/recording_decoder.hpp"
 
 namespace imurig::analysis {
-
-/// Program version written with every calibration, noise model and analysis of the pipeline.
-inline constexpr std::string_view kPipelineProgramVersion = "imurig 0.1.0";
 
 /// The recording or truth cannot be analysed (too short, starts in motion, truth does not match
 /// the gyro samples, a run without truth or recording). The message names what is at fault.
@@ -81,7 +79,7 @@ struct PipelineOptions {
   unsigned threads = 0;         // estimator and metric workers; 0: one per core. No effect on
                                 // results.
   AllanAnalysisOptions allan;   // static runs
-  std::string program_version = std::string(kPipelineProgramVersion);
+  std::string program_version = imurig::program_version();
 };
 
 /// Wall time of each stage, seconds (steady clock). load and store are set by the store-backed

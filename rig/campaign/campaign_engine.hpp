@@ -26,6 +26,7 @@
 #include "rig/campaign/engine_subscribers.hpp"
 #include "rig/campaign/run_recorder.hpp"
 #include "sequences/sequence.hpp"
+#include "rig/common/version.hpp"
 
 namespace imurig::campaign {
 
@@ -64,7 +65,7 @@ struct EngineConfig {
   RecorderOptions recorder;
   analysis::TruthStageOptions truth;  // truth.b0_world_uT: the known field in simulation
   analysis::StoredRunOptions analysis;
-  std::string program_version = std::string(analysis::kPipelineProgramVersion);
+  std::string program_version = imurig::program_version();
 };
 
 /// Wall time the engine spent per stage (steady clock), for the benchmark and the operator.

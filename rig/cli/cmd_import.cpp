@@ -13,6 +13,7 @@
 #include "rig/cli/commands.hpp"
 #include "rig/cli/option_checks.hpp"
 #include "rig/exchange/run_import.hpp"
+#include "rig/common/version.hpp"
 
 namespace imurig::cli {
 namespace {
@@ -37,7 +38,7 @@ void run_import(const ImportCliOptions& o) {
   options.kind = db::parse_run_kind(o.kind);
   options.rate_dps = o.rate_dps;
   if (!o.truth.empty()) options.truth = o.truth;
-  options.program_version = std::string(analysis::kPipelineProgramVersion);
+  options.program_version = imurig::program_version();
   options.accept_damaged = o.accept_damaged;
   if (o.analyze && options.kind == db::RunKind::kRotation && !options.truth) {
     throw std::invalid_argument(

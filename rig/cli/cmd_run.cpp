@@ -26,6 +26,7 @@
 #include "rig/cli/commands.hpp"
 #include "rig/cli/option_checks.hpp"
 #include "rig/cli/query_options.hpp"
+#include "rig/common/log.hpp"
 #include "rig/devices/module/module_port_policy.hpp"
 #include "rig/devices/turntable/zaber_driver.hpp"
 #include "rig/transport/connection_string.hpp"
@@ -310,7 +311,18 @@ void add_rig_options(CLI::App* cmd, RigOptions& r) {
 
 void add_common(CLI::App* cmd, RunOptions& o) {
   cmd->add_option("--db", o.db, "Results database")->capture_default_str();
-  cmd->add_option("--log", o.log, "Also append every engine record to this JSON-lines file");
+  cmd->add_option("--events", o.log,
+                  "Also append every engine record to this JSON-lines file (docs/tracing.md)");
+  // The old name of --events: one vocabulary (--log-level, --trace, --events), the old kept a
+  // while.
+  cmd->add_option_function<std::string>(
+         "--log",
+         [&o](const std::string& file) {
+           log::warn("--log is deprecated: use --events {} (the same JSON-lines event log)", file);
+           o.log = file;
+         },
+         "Deprecated name of --events")
+      ->group("");
   cmd->add_option("--format", o.format, "Output format of the results")
       ->check(CLI::IsMember({"table", "csv", "json"}))
       ->capture_default_str();

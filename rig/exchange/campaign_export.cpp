@@ -8,19 +8,12 @@
 #include "rig/exchange/export_files.hpp"
 #include "rig/exchange/run_export.hpp"
 #include "rig/io/float_format.hpp"
+#include "rig/io/result_table.hpp"
 
 namespace imurig::exchange {
 namespace {
 
-std::string csv_field(const std::string& s) {
-  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"') out += '"';
-    out += c;
-  }
-  return out + "\"";
-}
+using io::csv_field;
 
 std::string run_dir_name(const db::RunRecord& r) {
   return "run-" + std::to_string(r.campaign_run_number) + "-a" + std::to_string(r.attempt);

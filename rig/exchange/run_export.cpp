@@ -12,25 +12,16 @@
 #include "rig/exchange/truth_csv.hpp"
 #include "rig/io/float_format.hpp"
 #include "rig/io/recording_csv.hpp"
+#include "rig/io/result_table.hpp"
 
 namespace imurig::exchange {
 namespace {
 
+using io::csv_field;
+
 template <typename T>
 nlohmann::json optional_json(const std::optional<T>& v) {
   return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
-}
-
-// CSV field: metric names and units are plain identifiers, but quote anything with a comma or
-// quote so a future name cannot shift columns.
-std::string csv_field(const std::string& s) {
-  if (s.find_first_of(",\"\n") == std::string::npos) return s;
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"') out += '"';
-    out += c;
-  }
-  return out + "\"";
 }
 
 std::string metrics_csv(const std::vector<db::AnalysisRecord>& analyses) {

@@ -28,6 +28,7 @@
 #include "db/store.hpp"
 #include "rig/exchange/damaged_run.hpp"
 #include "rig/exchange/truth_csv.hpp"
+#include "rig/common/version.hpp"
 
 namespace imurig::exchange {
 
@@ -38,7 +39,7 @@ struct ImportOptions {
   db::RunKind kind = db::RunKind::kRotation;
   double rate_dps = 0.0;  // main table rate, informational (0: unknown / static)
   std::optional<std::filesystem::path> truth;
-  std::string program_version = "imurig 0.1.0";
+  std::string program_version = imurig::program_version();
   /// Store a .bin that the decoder does not mark complete (the run is flagged as damaged).
   bool accept_damaged = false;
 };

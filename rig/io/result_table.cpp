@@ -31,11 +31,7 @@ std::string csv_cell(const Cell& cell) {
   if (std::holds_alternative<std::int64_t>(cell))
     return std::to_string(std::get<std::int64_t>(cell));
   if (!std::holds_alternative<std::string>(cell)) return "";
-  const std::string& s = std::get<std::string>(cell);
-  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
-  std::string quoted = "\"";
-  for (char c : s) quoted += (c == '"') ? std::string("\"\"") : std::string(1, c);
-  return quoted + "\"";
+  return csv_field(std::get<std::string>(cell));
 }
 
 bool right_aligned(const Cell& cell) {
@@ -43,6 +39,13 @@ bool right_aligned(const Cell& cell) {
 }
 
 }  // namespace
+
+std::string csv_field(const std::string& s) {
+  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
+  std::string quoted = "\"";
+  for (char c : s) quoted += (c == '"') ? std::string("\"\"") : std::string(1, c);
+  return quoted + "\"";
+}
 
 OutputFormat parse_output_format(std::string_view text) {
   if (text == "table") return OutputFormat::kTable;

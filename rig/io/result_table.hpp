@@ -23,6 +23,10 @@ enum class OutputFormat { kTable, kCsv, kJson, kJsonLines };
 /// otherwise.
 OutputFormat parse_output_format(std::string_view text);
 
+/// One CSV field (RFC 4180): as is, or quoted with inner quotes doubled when it holds a comma,
+/// quote or line break.
+std::string csv_field(const std::string& s);
+
 using Cell = std::variant<std::monostate, std::string, double, std::int64_t>;
 
 struct Column {

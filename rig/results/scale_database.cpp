@@ -13,6 +13,7 @@
 #include "estimators/registry.hpp"
 #include "firmware-protocol/recording_writer.hpp"
 #include "rig/sim/normal.hpp"
+#include "rig/common/version.hpp"
 
 namespace imurig::results {
 namespace {
@@ -165,7 +166,7 @@ ScaleDatabaseReport generate_scale_database(const std::filesystem::path& path,
     c.sequence_path = fmt::format("sequences/scale-{}.toml", ci % 4);
     c.sequence_text = fmt::format("# synthetic sequence {} of the scale database\n", ci % 4);
     c.rig_config = {{"synthetic", true}, {"generator_seed", o.seed}};
-    c.program_version = "imurig 0.1.0 (rig db generate)";
+    c.program_version = imurig::program_version() + " rig db generate";
     c.id_seed = sim::derive_seed(o.seed, static_cast<std::uint64_t>(ci));
     const std::int64_t slots = std::min(o.runs_per_campaign, attempts_left);
     std::vector<db::NewRun> runs;

@@ -7,6 +7,7 @@
 
 #include <fmt/format.h>
 
+#include "rig/common/wire_trace.hpp"
 #include "rig/devices/turntable/zaber_errors.hpp"
 
 namespace imurig::rig::zaber {
@@ -32,6 +33,33 @@ RigClock::time_point midpoint(RigClock::time_point a, RigClock::time_point b) {
 
 double seconds(RigClock::duration d) {
   return std::chrono::duration<double>(d).count();
+}
+
+double rig_time_s() {
+  return std::chrono::duration<double>(RigClock::now().time_since_epoch()).count();
+}
+
+std::string_view line_kind(const DeviceMessage& line) {
+  return std::visit(Overloaded{[](const Reply&) { return std::string_view("reply"); },
+                               [](const Alert&) { return std::string_view("alert"); },
+                               [](const Info&) { return std::string_view("info"); }},
+                    line);
+}
+
+// Every line to and from the stage goes to the wire trace (rig/common/wire_trace.hpp).
+void trace_zaber_line(ByteStream& stream, trace::Direction direction, std::string_view type,
+                      std::string_view line) {
+  if (!trace::active()) return;
+  std::string_view text = line;
+  while (!text.empty() && (text.back() == '\n' || text.back() == '\r')) text.remove_suffix(1);
+  const std::string port = stream.describe();
+  trace::record({.device = "zaber",
+                 .port = port,
+                 .direction = direction,
+                 .type = type,
+                 .text = text,
+                 .raw = std::span(reinterpret_cast<const std::uint8_t*>(line.data()), line.size()),
+                 .t_rig_s = rig_time_s()});
 }
 
 }  // namespace
@@ -97,6 +125,8 @@ struct ZaberDriver::Core : std::enable_shared_from_this<Core> {
   void on_line(std::string_view line) {
     auto parsed = parse_device_line(
         line, require_checksum ? ChecksumPolicy::kRequired : ChecksumPolicy::kOptional);
+    trace_zaber_line(*stream, trace::Direction::kRx,
+                     parsed.ok() ? line_kind(*parsed.value) : "noise", line);
     if (!parsed.ok()) {
       ++stats.discarded_lines;  // line noise: the request times out and is retried or queried
       return;
@@ -184,6 +214,8 @@ Result<ZaberDriver::Exchange> ZaberDriver::send_once(const std::string& text, in
   core_->writing = true;
   core_->write_error.clear();
   const auto t_request = RigClock::now();
+  trace_zaber_line(stream_, trace::Direction::kTx, text.substr(0, text.find(' ')),
+                   core_->write_buffer);
   std::weak_ptr<Core> weak = core_;
   stream_.async_write(std::span<const std::uint8_t>(
                           reinterpret_cast<const std::uint8_t*>(core_->write_buffer.data()),

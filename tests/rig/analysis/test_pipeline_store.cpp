@@ -74,7 +74,7 @@ TEST_F(StoredRunTest, ReanalysisReproducesTheStoredMetricsExactly) {
     EXPECT_EQ(stored[i].params_fingerprint, a.params_fingerprint);
     EXPECT_EQ(stored[i].params, a.params);
     EXPECT_EQ(stored[i].options.at("b0_source"), "truth");
-    EXPECT_EQ(stored[i].program_version, kPipelineProgramVersion);
+    EXPECT_EQ(stored[i].program_version, imurig::program_version());
     EXPECT_FALSE(stored[i].has_estimates);
     EXPECT_EQ(db::metric_rows(db::run_metrics_from_rows(stored[i].metrics)),
               db::metric_rows(a.metrics));
