@@ -56,9 +56,11 @@ TEST_F(CliTrace, SimulatedRunTracesEveryZaberLineBothWays) {
       const std::string text = j.at("text");
       // The raw bytes are the line as sent or received (with its terminator).
       EXPECT_EQ(j.at("hex").get<std::string>().substr(0, 2 * text.size()), hex_text(text)) << line;
-      if (dir == "tx") EXPECT_EQ(text.front(), '/') << line;
-      if (dir == "rx" && j.at("type") != "noise")
+      if (dir == "tx") {
+        EXPECT_EQ(text.front(), '/') << line;
+      } else if (j.at("type") != "noise") {
         EXPECT_NE(std::string("@#!").find(text.front()), std::string::npos) << line;
+      }
     }
     const double t = j.at("t_rig_s");
     EXPECT_GE(t, last_t) << "rig time goes back at record " << records;
