@@ -197,9 +197,7 @@ void add_allan_command(CLI::App& app) {
   cmd->add_option("--threads", options->threads, "Worker threads (0: one per core)")
       ->check(count_in(0, 1024))
       ->capture_default_str();
-  cmd->add_option("--format", options->format, "Output format")
-      ->check(CLI::IsMember({"table", "csv", "json"}))
-      ->capture_default_str();
+  add_format_option(cmd, options->format, "Output format");
   cmd->callback([options] { run_allan(*options); });
 }
 

@@ -135,9 +135,7 @@ void add_analyze_command(CLI::App& app) {
       ->check(CLI::IsMember({"paper", "aligned"}));
   cmd->add_option("--param", options->params,
                   "Parameter override key=value or estimator.key=value (repeatable)");
-  cmd->add_option("--format", options->format, "Output format")
-      ->check(CLI::IsMember({"table", "csv", "json"}))
-      ->capture_default_str();
+  add_format_option(cmd, options->format, "Output format");
   cmd->add_flag("--store-estimates", options->store_estimates,
                 "Also store every analysis's per-sample estimates (64 B per sample)");
   cmd->add_option("--threads", options->threads, "Estimator threads (0: one per core)")

@@ -24,6 +24,7 @@
 #include "rig/cli/commands.hpp"
 #include "rig/cli/option_checks.hpp"
 #include "rig/io/gnuplot.hpp"
+#include "rig/io/json_output.hpp"
 #include "rig/io/owned_dir.hpp"
 #include "rig/io/recording_csv.hpp"
 #include "rig/io/result_table.hpp"
@@ -379,10 +380,10 @@ void run_mag(const MagOptions& o) {
     for (TriadSample& s : calibrated.mag) s.v = cal.apply(s.v);
     io::write_recording_csv(o.write_calibrated, calibrated);
   }
-  if (format == io::OutputFormat::kJson) {
-    std::cout << result.dump(2) << '\n';
-  } else {
+  if (format == io::OutputFormat::kTable) {
     print_mag_table(o, primary, flipped_ptr, cal);
+  } else {
+    io::write_json_result(std::cout, nlohmann::ordered_json::parse(result.dump()), format);
   }
   if (!cal.ok()) {
     throw std::runtime_error("calibrate mag: " + o.input + ": the " +
@@ -475,10 +476,10 @@ void run_bias(const BiasOptions& o) {
     io::claim_output_dir(o.out, "--out");
     write_json_file(fs::path(o.out) / "bias_calibration.json", result);
   }
-  if (format == io::OutputFormat::kJson) {
-    std::cout << result.dump(2) << '\n';
-  } else {
+  if (format == io::OutputFormat::kTable) {
     print_bias_table(o, cal);
+  } else {
+    io::write_json_result(std::cout, nlohmann::ordered_json::parse(result.dump()), format);
   }
   if (!cal.ok()) {
     throw std::runtime_error("calibrate bias: " + o.input + ": refused (" +
@@ -530,9 +531,7 @@ void add_calibrate_command(CLI::App& app) {
   m->add_option("--write-calibrated", mag->write_calibrated,
                 "Write the input recording with calibrated magnetometer samples to this CSV");
   m->add_flag("!--no-plots", mag->plots, "Do not render the plot with gnuplot");
-  m->add_option("--format", mag->format, "Output format")
-      ->check(CLI::IsMember({"table", "json"}))
-      ->capture_default_str();
+  add_format_option(m, mag->format, "Output format");
   m->callback([mag] { run_mag(*mag); });
 
   auto bias = std::make_shared<BiasOptions>();
@@ -555,9 +554,7 @@ void add_calibrate_command(CLI::App& app) {
       ->delimiter(',')
       ->expected(3);
   b->add_option("--out", bias->out, "Directory for bias_calibration.json");
-  b->add_option("--format", bias->format, "Output format")
-      ->check(CLI::IsMember({"table", "json"}))
-      ->capture_default_str();
+  add_format_option(b, bias->format, "Output format");
   b->callback([bias] { run_bias(*bias); });
 }
 

@@ -48,7 +48,7 @@ void run_compare(const CompareOptions& o) {
               << " PASS, " << report.marginal << " MARGINAL, " << report.fail
               << " FAIL: " << results::to_string(report.overall()) << "\n";
     if (report.checks.empty()) std::cerr << "no analysis matched the filter and the limits\n";
-    if (report.overall() == results::Verdict::kFail) throw CommandExit(1);
+    if (report.overall() == results::Verdict::kFail) throw CommandExit(kExitCheckFailed);
     return;
   }
   if (!o.across.empty()) {

@@ -11,7 +11,9 @@
 
 #include "db/store.hpp"
 #include "rig/cli/commands.hpp"
+#include "rig/cli/option_checks.hpp"
 #include "rig/cli/query_options.hpp"
+#include "rig/io/json_output.hpp"
 #include "rig/results/scale_database.hpp"
 
 namespace imurig::cli {
@@ -25,6 +27,7 @@ void add_db_command(CLI::App& app) {
   struct GenerateOptions {
     std::string out;
     results::ScaleDatabaseOptions scale;
+    std::string format = "table";
   };
   auto g = std::make_shared<GenerateOptions>();
   CLI::App* generate = db_cmd->add_subcommand(
@@ -42,8 +45,23 @@ void add_db_command(CLI::App& app) {
                    "Fraction of attempts that fail (each retried)")
       ->capture_default_str();
   generate->add_option("--seed", g->scale.seed, "Seed of the drawn values")->capture_default_str();
+  add_format_option(generate, g->format);
   generate->callback([g] {
     const results::ScaleDatabaseReport r = results::generate_scale_database(g->out, g->scale);
+    if (g->format != "table") {
+      io::write_json_result(std::cout,
+                            {{"db", g->out},
+                             {"campaigns", r.campaigns},
+                             {"runs", r.runs},
+                             {"failed_runs", r.failed_runs},
+                             {"analyses", r.analyses},
+                             {"metrics", r.metrics},
+                             {"raw_recordings", r.raw_recordings},
+                             {"file_bytes", r.file_bytes},
+                             {"seconds", r.seconds}},
+                            io::parse_output_format(g->format));
+      return;
+    }
     std::cout << fmt::format(
         "{}: {} campaigns, {} run attempts ({} failed and retried), {} analyses, {} metrics, "
         "{} raw recordings kept; {:.1f} MB in {:.1f} s\n",
@@ -52,16 +70,28 @@ void add_db_command(CLI::App& app) {
   });
 
   auto migrate_path = std::make_shared<std::string>("rig.db");
+  auto migrate_format = std::make_shared<std::string>("table");
   CLI::App* migrate = db_cmd->add_subcommand(
       "migrate",
       "Bring a database to this rig's schema version (an older file is backed up first)");
   migrate->add_option("--db", *migrate_path, "Results database")->capture_default_str();
-  migrate->callback([migrate_path] {
+  add_format_option(migrate, *migrate_format);
+  migrate->callback([migrate_path, migrate_format] {
     if (!std::filesystem::exists(*migrate_path)) {
       throw std::runtime_error("--db " + *migrate_path + ": no such database");
     }
     const db::Store store(*migrate_path);
     const db::MigrationReport& r = store.migration();
+    if (*migrate_format != "table") {
+      io::write_json_result(
+          std::cout,
+          {{"db", *migrate_path},
+           {"from_version", r.from_version},
+           {"to_version", r.to_version},
+           {"backup", r.backup ? nlohmann::ordered_json(r.backup->string()) : nullptr}},
+          io::parse_output_format(*migrate_format));
+      return;
+    }
     if (r.from_version == r.to_version) {
       std::cout << *migrate_path << ": schema version " << r.to_version << ", up to date\n";
     } else {
@@ -71,10 +101,12 @@ void add_db_command(CLI::App& app) {
   });
 
   auto path = std::make_shared<std::string>("rig.db");
+  auto check_format = std::make_shared<std::string>("table");
   CLI::App* check = db_cmd->add_subcommand(
       "check", "Check the store's invariants and SQLite's integrity (exit 1 when violated)");
   check->add_option("--db", *path, "Results database")->capture_default_str();
-  check->callback([path] {
+  add_format_option(check, *check_format);
+  check->callback([path, check_format] {
     db::Store store = open_results_database(*path);
     std::vector<std::string> problems = store.check_invariants();
     for (const std::string& line : store.database().integrity_check()) {
@@ -83,10 +115,17 @@ void add_db_command(CLI::App& app) {
     for (const std::string& line : store.database().foreign_key_check()) {
       problems.push_back("foreign key: " + line);
     }
+    if (*check_format != "table") {
+      io::write_json_result(
+          std::cout, {{"db", *path}, {"consistent", problems.empty()}, {"problems", problems}},
+          io::parse_output_format(*check_format));
+      if (!problems.empty()) throw CommandExit(kExitCheckFailed);
+      return;
+    }
     for (const std::string& p : problems) std::cout << p << "\n";
     std::cout << *path << ": " << (problems.empty() ? "consistent" : "INCONSISTENT") << " ("
               << problems.size() << " problems)\n";
-    if (!problems.empty()) throw CommandExit(1);
+    if (!problems.empty()) throw CommandExit(kExitCheckFailed);
   });
 }
 

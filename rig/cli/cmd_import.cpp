@@ -12,8 +12,8 @@
 #include "rig/analysis/stored_run.hpp"
 #include "rig/cli/commands.hpp"
 #include "rig/cli/option_checks.hpp"
-#include "rig/exchange/run_import.hpp"
 #include "rig/common/version.hpp"
+#include "rig/exchange/run_import.hpp"
 
 namespace imurig::cli {
 namespace {

@@ -16,9 +16,11 @@
 
 #include "rig/cli/commands.hpp"
 #include "rig/cli/option_checks.hpp"
+#include "rig/common/log.hpp"
 #include "rig/devices/module/download.hpp"
 #include "rig/devices/module/module_client.hpp"
 #include "rig/devices/module/module_port_policy.hpp"
+#include "rig/io/json_output.hpp"
 #include "rig/sim/module/sd_card_dir.hpp"
 #include "rig/sim/module/simulated_module.hpp"
 #include "rig/transport/connection_string.hpp"
@@ -36,7 +38,7 @@ struct ModuleOptions {
   std::string port = "sim:";
   std::string sim_dir;
   bool allow_reset = false;
-  bool json = false;
+  std::string format = "table";
   int timeout_ms = 250;
   std::string name;
   double duration_s = 0.0;
@@ -107,7 +109,7 @@ std::string hex_id(const fw::ModuleId& id) {
   return s;
 }
 
-nlohmann::json to_json(const fw::RecordingInfo& r) {
+nlohmann::ordered_json to_json(const fw::RecordingInfo& r) {
   return {{"name", std::string(r.name.view())},
           {"size_bytes", r.size_bytes},
           {"imu_samples", r.imu_samples},
@@ -117,9 +119,9 @@ nlohmann::json to_json(const fw::RecordingInfo& r) {
           {"interrupted", (r.flags & fw::kRecordingInterrupted) != 0}};
 }
 
-void print(const ModuleOptions& options, const nlohmann::json& j) {
-  if (options.json) {
-    std::cout << j.dump(2) << '\n';
+void print(const ModuleOptions& options, const nlohmann::ordered_json& j) {
+  if (options.format != "table") {
+    io::write_json_result(std::cout, j, io::parse_output_format(options.format));
     return;
   }
   for (const auto& [key, value] : j.items()) {
@@ -205,10 +207,10 @@ void run_stop(const ModuleOptions& options) {
 void run_list(const ModuleOptions& options) {
   auto s = open_session(options);
   const auto& all = checked(s.client->list_recordings());
-  if (options.json) {
-    nlohmann::json j = nlohmann::json::array();
+  if (options.format != "table") {
+    nlohmann::ordered_json j = nlohmann::ordered_json::array();
     for (const auto& r : all) j.push_back(to_json(r));
-    std::cout << j.dump(2) << '\n';
+    io::write_json_result(std::cout, j, io::parse_output_format(options.format));
     return;
   }
   if (all.empty()) {
@@ -272,7 +274,15 @@ void add_module_command(CLI::App& app) {
                   "sim: storage directory (the simulated SD card), shared between invocations");
   cmd->add_flag("--allow-reset", options->allow_reset,
                 "open the Due's programming port although it resets the board");
-  cmd->add_flag("--json", options->json, "JSON output");
+  add_format_option(cmd, options->format);
+  cmd->add_flag_callback(
+         "--json",
+         [options] {
+           log::warn("--json is deprecated: use --format json");
+           options->format = "json";
+         },
+         "Deprecated: --format json")
+      ->group("");
   cmd->add_option("--timeout-ms", options->timeout_ms, "answer timeout per attempt")
       ->check(CLI::Range(10, 60000));
 

@@ -1,6 +1,6 @@
-// `rig plan FILE [--rig rig.toml] [--format table|json]`: the dry run of a campaign. Parses and
-// validates the sequence, prints the timeline (phases with their ramps, expected samples and
-// storage per run), the ETA and every finding; touches no hardware. Exits non-zero when the
+// `rig plan FILE [--rig rig.toml] [--format table|csv|json|jsonl]`: the dry run of a campaign.
+// Parses and validates the sequence, prints the timeline (phases with their ramps, expected samples
+// and storage per run), the ETA and every finding; touches no hardware. Exits non-zero when the
 // sequence cannot be read or validation finds errors, so scripts can gate `rig run` on it.
 #include <iostream>
 #include <memory>
@@ -12,6 +12,8 @@
 #include <nlohmann/json.hpp>
 
 #include "rig/cli/commands.hpp"
+#include "rig/cli/option_checks.hpp"
+#include "rig/io/json_output.hpp"
 #include "rig/io/result_table.hpp"
 #include "sequences/rig_config.hpp"
 #include "sequences/sequence_parser.hpp"
@@ -193,7 +195,7 @@ nlohmann::json samples_json(const seq::SampleCounts& s) {
   return {{"gyro", s.gyro}, {"acc", s.acc}, {"mag", s.mag}, {"temperature", s.temperature}};
 }
 
-void print_json(const Plan& plan, std::ostream& out) {
+nlohmann::json plan_json(const Plan& plan) {
   nlohmann::json j;
   j["file"] = plan.file;
   if (plan.campaign) {
@@ -252,15 +254,23 @@ void print_json(const Plan& plan, std::ostream& out) {
   j["findings"] = findings;
   j["errors"] = plan.report.errors();
   j["warnings"] = plan.report.warnings();
-  out << j.dump(2) << '\n';
+  return j;
 }
 
 void run_plan(const PlanOptions& o) {
   const Plan plan = make_plan(o);
-  if (o.format == "json") {
-    print_json(plan, std::cout);
-  } else {
+  const io::OutputFormat format = io::parse_output_format(o.format);
+  if (format == io::OutputFormat::kTable) {
     print_table(plan, std::cout);
+  } else if (format == io::OutputFormat::kJson) {
+    std::cout << plan_json(plan).dump(2) << '\n';
+  } else {
+    // CSV and JSON lines: one record per run (its phases as JSON text in CSV).
+    const nlohmann::json j = plan_json(plan);
+    io::write_json_result(
+        std::cout,
+        nlohmann::ordered_json::parse(j.contains("runs") ? j["runs"].dump() : std::string("[]")),
+        format);
   }
   std::cout.flush();
   print_errors(plan, std::cerr);
@@ -281,9 +291,7 @@ void add_plan_command(CLI::App& app) {
   cmd->add_option("--rig", options->rig,
                   "Rig configuration (rig.toml): stage limits, module storage and mounting for "
                   "the checks");
-  cmd->add_option("--format", options->format, "Output format")
-      ->check(CLI::IsMember({"table", "json"}))
-      ->capture_default_str();
+  add_format_option(cmd, options->format, "Output format");
   cmd->callback([options] { run_plan(*options); });
 }
 

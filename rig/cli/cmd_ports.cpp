@@ -10,13 +10,16 @@
 #include <nlohmann/json.hpp>
 
 #include "rig/cli/commands.hpp"
+#include "rig/cli/option_checks.hpp"
+#include "rig/common/log.hpp"
+#include "rig/io/json_output.hpp"
 #include "rig/transport/port_discovery.hpp"
 
 namespace imurig::cli {
 namespace {
 
 struct PortsOptions {
-  bool json = false;
+  std::string format = "table";
   bool known_only = false;
   std::string vid_pid;
 };
@@ -81,8 +84,9 @@ void run_ports(const PortsOptions& o) {
   }
   const std::vector<rig::PortInfo> ports = rig::list_ports();
   const std::vector<rig::PortListing> listings = rig::select_ports(ports, filter);
-  if (o.json) {
-    std::cout << rig::to_json(listings).dump(2) << '\n';
+  if (o.format != "table") {
+    io::write_json_result(std::cout, nlohmann::ordered_json::parse(rig::to_json(listings).dump()),
+                          io::parse_output_format(o.format));
     return;
   }
   if (ports.empty()) {
@@ -102,7 +106,15 @@ void add_ports_command(CLI::App& app) {
   auto options = std::make_shared<PortsOptions>();
   CLI::App* cmd = app.add_subcommand(
       "ports", "List serial ports: transport, USB VID:PID, serial number, known devices");
-  cmd->add_flag("--json", options->json, "Print a JSON array (empty: [])");
+  add_format_option(cmd, options->format, "Output format (json: an array, empty: [])");
+  cmd->add_flag_callback(
+         "--json",
+         [options] {
+           log::warn("--json is deprecated: use --format json");
+           options->format = "json";
+         },
+         "Deprecated: --format json")
+      ->group("");
   cmd->add_flag("--known", options->known_only, "Only ports the rig recognises");
   cmd->add_option("--vid-pid", options->vid_pid, "Only ports with this USB ID, e.g. 2341:003e");
   cmd->callback([options] { run_ports(*options); });

@@ -323,9 +323,7 @@ void add_common(CLI::App* cmd, RunOptions& o) {
          },
          "Deprecated name of --events")
       ->group("");
-  cmd->add_option("--format", o.format, "Output format of the results")
-      ->check(CLI::IsMember({"table", "csv", "json"}))
-      ->capture_default_str();
+  add_format_option(cmd, o.format, "Output format of the results");
 }
 
 void add_run_commands(CLI::App& app) {
@@ -355,9 +353,7 @@ void add_run_commands(CLI::App& app) {
   CLI::App* status =
       app.add_subcommand("status", "Campaigns in the database: what ran, what is left");
   status->add_option("--db", s->db, "Results database")->capture_default_str();
-  status->add_option("--format", s->format, "Output format")
-      ->check(CLI::IsMember({"table", "csv", "json"}))
-      ->capture_default_str();
+  add_format_option(status, s->format, "Output format");
   status->callback([s] { show_status(*s); });
 }
 

@@ -214,9 +214,7 @@ void add_simulate_command(CLI::App& app) {
                   "measures it at rest), profile (paper: known, realistic: rest)")
       ->check(CLI::IsMember({"known", "rest", "profile"}))
       ->capture_default_str();
-  cmd->add_option("--format", options->format, "Output format")
-      ->check(CLI::IsMember({"table", "csv", "json"}))
-      ->capture_default_str();
+  add_format_option(cmd, options->format, "Output format");
   cmd->add_option("--tables", options->layout, "Which tables to print in table format")
       ->check(CLI::IsMember({"all", "paper", "ours"}))
       ->capture_default_str();

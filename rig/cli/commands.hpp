@@ -18,6 +18,12 @@ struct CommandRegistration {
 // Adds every registered command to the app, in registration order.
 void add_registered_commands(CLI::App& app);
 
+/// Exit status of every command (docs/cli.md).
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitCheckFailed = 1;  // the command ran; a check it makes failed
+inline constexpr int kExitUsage = 2;        // the command line is wrong; nothing was done
+inline constexpr int kExitFailed = 3;       // the command could not do its work (named on stderr)
+
 /// Thrown by a command that finished its work but must exit non-zero without an error message
 /// (e.g. `rig compare --limits` when a limit fails: exit status 1). main() returns code().
 class CommandExit {

@@ -31,15 +31,19 @@ int main(int argc, char** argv) {
          "Write every Zaber line and module frame to FILE as JSON lines (docs/tracing.md)")
       ->trigger_on_parse();
   imurig::cli::add_registered_commands(app);
+  // Exit status (docs/cli.md): 0 done, 1 a check failed (limits, plan, db check), 2 the command
+  // line is wrong (CLI11's own codes 105-114 are folded into it), 3 the command failed.
   try {
     app.parse(argc, argv);
+  } catch (const CLI::RuntimeError& e) {
+    return e.get_exit_code();  // a command's own status (rig plan: 1 when the plan has errors)
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    return app.exit(e) == 0 ? imurig::cli::kExitOk : imurig::cli::kExitUsage;  // --help: 0
   } catch (const imurig::cli::CommandExit& e) {
     return e.code();
   } catch (const std::exception& e) {
     std::cerr << "rig: error: " << e.what() << '\n';
-    return 2;
+    return imurig::cli::kExitFailed;
   }
-  return 0;
+  return imurig::cli::kExitOk;
 }

@@ -105,4 +105,10 @@ void refuse_non_database(const std::string& path) {
   }
 }
 
+CLI::Option* add_format_option(CLI::App* cmd, std::string& format, const std::string& what) {
+  return cmd->add_option("--format", format, what)
+      ->check(CLI::IsMember({"table", "csv", "json", "jsonl"}))
+      ->capture_default_str();
+}
+
 }  // namespace imurig::cli

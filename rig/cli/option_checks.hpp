@@ -9,6 +9,11 @@
 
 namespace imurig::cli {
 
+/// The output option of every command that prints results (docs/cli.md):
+/// `--format table|csv|json|jsonl`, table by default. `what` is the option's help text.
+CLI::Option* add_format_option(CLI::App* cmd, std::string& format,
+                               const std::string& what = "Output format");
+
 /// A finite number in [lo, hi].
 CLI::Validator finite_in(double lo, double hi);
 

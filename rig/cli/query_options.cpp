@@ -1,5 +1,7 @@
 #include "rig/cli/query_options.hpp"
 
+#include "rig/cli/option_checks.hpp"
+
 #include <filesystem>
 #include <sstream>
 #include <stdexcept>
@@ -69,9 +71,7 @@ void add_filter_options(CLI::App& cmd, FilterOptions& o) {
 }
 
 void add_format_option(CLI::App& cmd, std::string& format) {
-  cmd.add_option("--format", format, "Output format")
-      ->check(CLI::IsMember({"table", "csv", "json", "jsonl"}))
-      ->capture_default_str();
+  add_format_option(&cmd, format);
 }
 
 db::Store open_results_database(const std::string& path) {

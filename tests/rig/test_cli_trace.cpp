@@ -1,5 +1,6 @@
 // `--log-level` and `--trace FILE` on a short simulated campaign: the trace holds every Zaber line
-// both ways as JSON lines whose hex is the line's bytes, and the log level filters stderr.
+// and module frame both ways as JSON lines whose hex is the bytes, and the log level filters
+// stderr.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -33,7 +34,7 @@ class CliTrace : public ::testing::Test {
   fs::path dir_;
 };
 
-TEST_F(CliTrace, SimulatedRunTracesEveryZaberLineBothWays) {
+TEST_F(CliTrace, SimulatedRunTracesEveryZaberLineAndModuleFrameBothWays) {
   const fs::path trace = dir_ / "wire.jsonl";
   const RigResult r = run_rig("run smoke --sim --seed 3 --db " + (dir_ / "r.db").string() +
                               " --trace " + trace.string());
@@ -52,6 +53,12 @@ TEST_F(CliTrace, SimulatedRunTracesEveryZaberLineBothWays) {
     const std::string dir = j.at("dir");
     ASSERT_TRUE(dir == "tx" || dir == "rx") << line;
     ++count[device + " " + dir];
+    if (device == "module" && dir == "tx") {
+      // A frame as sent: COBS bytes ending in the 0x00 delimiter.
+      const std::string hex = j.at("hex");
+      EXPECT_EQ(hex.substr(hex.size() - 2), "00") << line;
+      EXPECT_NE(j.at("type"), "unreadable") << line;
+    }
     if (device == "zaber") {
       const std::string text = j.at("text");
       // The raw bytes are the line as sent or received (with its terminator).
@@ -67,6 +74,9 @@ TEST_F(CliTrace, SimulatedRunTracesEveryZaberLineBothWays) {
     last_t = t;
   }
   EXPECT_GT(count["zaber tx"], 5);
+  // The module's requests and answers: identify, configure, record, stop, list, read blocks.
+  EXPECT_GT(count["module tx"], 5);
+  EXPECT_GE(count["module rx"], count["module tx"]);
   // Every command is answered: at least as many lines come back as went out.
   EXPECT_GE(count["zaber rx"], count["zaber tx"]);
 }

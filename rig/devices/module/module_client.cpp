@@ -1,10 +1,15 @@
 #include "rig/devices/module/module_client.hpp"
 
-#include <fmt/format.h>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <numeric>
 #include <random>
+
+#include <fmt/format.h>
+
+#include "firmware-protocol/frame.hpp"
+#include "rig/common/wire_trace.hpp"
 
 namespace imurig::rig::module {
 
@@ -97,8 +102,47 @@ std::uint16_t ModuleClient::next_request_id() {
   return last_request_id_;
 }
 
+namespace {
+
+double rig_time_now_s() {
+  return std::chrono::duration<double>(RigClock::now().time_since_epoch()).count();
+}
+
+void trace_module_frame(const ByteStream& stream, trace::Direction direction, std::string_view type,
+                        std::span<const std::uint8_t> encoded) {
+  const std::string port = stream.describe();
+  trace::record({.device = "module",
+                 .port = port,
+                 .direction = direction,
+                 .type = type,
+                 .text = {},
+                 .raw = encoded,
+                 .t_rig_s = rig_time_now_s()});
+}
+
+// The message type of an encoded frame, for the trace (decoded only while a trace is open).
+std::string encoded_frame_type(std::span<const std::uint8_t> encoded) {
+  fw::StaticFrameDecoder<> decoder;
+  const auto result = decoder->feed(encoded);
+  if (result.status != fw::FrameStatus::kFrame) return "unreadable";
+  return std::string(fw::to_string(decoder->frame().header.type));
+}
+
+// A received frame as it was on the link: COBS is deterministic, so re-encoding the decoded frame
+// gives back its bytes (with the delimiter).
+std::vector<std::uint8_t> reencoded(const fw::FrameView& frame) {
+  std::vector<std::uint8_t> out(fw::max_encoded_frame_size(frame.payload.size()));
+  out.resize(fw::encode_frame(frame.header.type, frame.header.request_id, frame.payload, out));
+  return out;
+}
+
+}  // namespace
+
 void ModuleClient::send_frame(std::vector<std::uint8_t> frame) {
   stats_.bytes_sent += frame.size();
+  if (trace::active()) {
+    trace_module_frame(stream_, trace::Direction::kTx, encoded_frame_type(frame), frame);
+  }
   write_queue_.push_back(std::move(frame));
   if (writing_) return;
   writing_ = true;
@@ -169,6 +213,9 @@ void ModuleClient::on_bytes(std::size_t n) {
         }
         break;
       default:
+        if (trace::active()) {
+          trace_module_frame(stream_, trace::Direction::kRx, "rejected (CRC, COBS or length)", {});
+        }
         ++stats_.frames_rejected;
         break;
     }
@@ -177,6 +224,10 @@ void ModuleClient::on_bytes(std::size_t n) {
 
 void ModuleClient::on_frame(const fw::FrameView& frame) {
   ++stats_.frames_received;
+  if (trace::active()) {
+    trace_module_frame(stream_, trace::Direction::kRx, fw::to_string(frame.header.type),
+                       reencoded(frame));
+  }
   const auto& header = frame.header;
   if (header.type == fw::MessageType::kReadBlockResponse) {
     fw::ReadBlockResponse block;

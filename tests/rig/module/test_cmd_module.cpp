@@ -50,21 +50,21 @@ class RigModuleCli : public ::testing::Test {
 };
 
 TEST_F(RigModuleCli, IdentifyStatusAndConfigOfTheBootedModule) {
-  const CommandResult id = rig("--json identify");
+  const CommandResult id = rig("--format json identify");
   ASSERT_EQ(id.exit_code, 0) << id.out;
   const auto j = nlohmann::json::parse(id.out);
   EXPECT_EQ(j["protocol_version"], 2);
   EXPECT_EQ(j["bno055_chip_id"], "0xa0");  // the simulated module has booted before it answers
   EXPECT_GT(j["storage_free_bytes"].get<std::uint64_t>(), 0u);
 
-  const CommandResult st = rig("--json status");
+  const CommandResult st = rig("--format json status");
   ASSERT_EQ(st.exit_code, 0) << st.out;
   const auto s = nlohmann::json::parse(st.out);
   EXPECT_EQ(s["state"], "idle");
   EXPECT_EQ(s["sensor_ok"], true);
   EXPECT_EQ(s["storage_errors"], 0);
 
-  const CommandResult cfg = rig("--json config");
+  const CommandResult cfg = rig("--format json config");
   ASSERT_EQ(cfg.exit_code, 0) << cfg.out;
   const auto c = nlohmann::json::parse(cfg.out);
   EXPECT_EQ(c["imu_period_us"], 10'000);  // the paper's Table 1: 100 Hz, mag read at 40 Hz
@@ -77,7 +77,7 @@ TEST_F(RigModuleCli, RecordListPullDeleteAcrossInvocations) {
   EXPECT_NE(rec.out.find("recording 'run1' started"), std::string::npos) << rec.out;
   EXPECT_NE(rec.out.find("300 IMU samples"), std::string::npos) << rec.out;
 
-  const CommandResult list = rig("--json list");
+  const CommandResult list = rig("--format json list");
   ASSERT_EQ(list.exit_code, 0) << list.out;
   const auto l = nlohmann::json::parse(list.out);
   ASSERT_EQ(l.size(), 1u);

@@ -181,7 +181,7 @@ TEST(PortDiscovery, ListingThisMachineSucceeds) {
 }
 
 TEST(RigPorts, JsonListsWhatDiscoveryFinds) {
-  const RigResult r = run_rig("ports --json");
+  const RigResult r = run_rig("ports --format json");
   ASSERT_EQ(r.exit_code, 0) << r.out;
   const nlohmann::json j = nlohmann::json::parse(r.out);
   ASSERT_TRUE(j.is_array());
@@ -190,7 +190,7 @@ TEST(RigPorts, JsonListsWhatDiscoveryFinds) {
     EXPECT_TRUE(port.contains("path"));
     EXPECT_TRUE(port.contains("known"));
   }
-  const RigResult filtered = run_rig("ports --json --known --vid-pid 2341:003e");
+  const RigResult filtered = run_rig("ports --format json --known --vid-pid 2341:003e");
   ASSERT_EQ(filtered.exit_code, 0) << filtered.out;
   const nlohmann::json f = nlohmann::json::parse(filtered.out);
   for (const auto& port : f) EXPECT_EQ(port["vid_pid"], "2341:003e");
@@ -212,9 +212,15 @@ TEST(RigPorts, TextSaysWhenThereAreNoPorts) {
   EXPECT_NE(none.out.find(ports.empty() ? "no serial ports found" : "no serial ports match"),
             std::string::npos)
       << none.out;
+  // The old flag still works, with a notice naming its replacement.
   const RigResult json = run_rig("ports --json --vid-pid 0000:0000");
   ASSERT_EQ(json.exit_code, 0) << json.out;
   EXPECT_EQ(nlohmann::json::parse(json.out), nlohmann::json::array());
+  EXPECT_NE(json.err.find("--json is deprecated: use --format json"), std::string::npos)
+      << json.err;
+  const RigResult lines = run_rig("ports --format jsonl --vid-pid 0000:0000");
+  ASSERT_EQ(lines.exit_code, 0) << lines.output;
+  EXPECT_EQ(lines.out, "");  // no records, no lines
 }
 
 TEST(RigPorts, BadVidPidNamesTheOption) {
