@@ -17,7 +17,7 @@ nm_tool=${ARM_NM:-arm-none-eabi-nm}
 verbose=0
 [ "${1:-}" = "-v" ] && verbose=1
 
-mapfile -t sources < <(cd "$here" && find . -name '*.cpp' -not -path './arduino/*' | sort)
+mapfile -t sources < <(cd "$here" && find . -name '*.cpp' -not -path './arduino/*' -not -path './qemu-mps2/*' | sort)
 if [ "${#sources[@]}" -eq 0 ]; then
   echo "cortex-m3 check: no sources in $here" >&2
   exit 1
