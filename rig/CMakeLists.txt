@@ -17,3 +17,9 @@ target_compile_definitions(imurig_rig PUBLIC BOOST_ASIO_NO_DEPRECATED BOOST_ASIO
 file(GLOB_RECURSE IMURIG_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 add_executable(rig ${IMURIG_CLI_SOURCES})
 target_link_libraries(rig PRIVATE imurig_rig CLI11::CLI11 imurig_warnings)
+
+# The QEMU module (rig/sim/qemu/) finds the image the build made; `rig` is built after it.
+if(IMURIG_QEMU_IMAGE_ELF)
+  target_compile_definitions(imurig_rig PRIVATE IMURIG_DEFAULT_QEMU_IMAGE="${IMURIG_QEMU_IMAGE_ELF}")
+  add_dependencies(rig qemu_mps2_image)
+endif()

@@ -22,3 +22,12 @@ imurig_test_suite(test_sequences sequences imurig_sequences imurig_rig)
 imurig_test_suite(test_db db imurig_db imurig_rig)
 imurig_test_suite(test_firmware_protocol firmware-protocol imurig_firmware_protocol imurig_rig)
 imurig_test_suite(test_robustness robustness imurig_rig)
+
+# The module firmware on QEMU's mps2-an385 (tests/qemu/), in builds that make the image (the dev
+# preset). Without arm-none-eabi-gcc or QEMU its tests fail saying what to install.
+if(IMURIG_QEMU_IMAGE)
+  imurig_test_suite(test_qemu qemu imurig_rig)
+  if(TARGET qemu_mps2_image)
+    add_dependencies(test_qemu qemu_mps2_image)
+  endif()
+endif()

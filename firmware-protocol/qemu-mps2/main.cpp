@@ -27,7 +27,7 @@ namespace imurig::mps2 {
 namespace {
 
 constexpr std::uint32_t kStatsPeriodUs = 1'000'000;
-constexpr std::uint32_t kSysTickReload = kSysClkHz / 1000 - 1;  // a 1 ms wake-up for WFI
+constexpr std::uint32_t kSysTickReload = kSysClkHz / 1'000 - 1;  // a 1 ms wake-up for WFI
 
 /// The sampler's lateness as the firmware sees it (hal::Trace, sampling context).
 class LatenessTrace final : public fw::hal::Trace {
@@ -124,6 +124,7 @@ extern "C" void Uart1Rx_Handler() {
     const auto step = g_feed.push(static_cast<std::uint8_t>(reg(kUart1 + kUartData)));
     if (step) g_bno.feed(*step, g_clock.now_us());
   }
+  kick_host_io();
 }
 
 extern "C" void SysTick_Handler() {}
@@ -136,6 +137,7 @@ int main() {
   nvic_set_priority(kUart1RxIrq, 0x40);
   nvic_enable(kUart1RxIrq);
   g_timer.begin();
+  host_io_kick_begin();
   start_systick();
 
   static const imurig::fw::hal::Hal hal{g_clock, g_timer, g_bno, g_storage, g_link, &g_trace};

@@ -88,6 +88,29 @@ void Mps2SampleTimer::acknowledge() {
   reg(kTimer1 + kTimerIntStatus) = 1;
 }
 
+// ---- QEMU main-loop kick (see mps2_hal.hpp) ----
+
+namespace {
+constexpr std::uintptr_t kDualTimer1 = 0x40002000;  // CMSDK APB dual timer, timer 1
+constexpr std::uintptr_t kDualLoad = 0x00;
+constexpr std::uintptr_t kDualControl = 0x08;
+// CONTROL: one-shot (bit 0), 32-bit (bit 1), periodic mode (bit 6: LOAD is the limit), enable
+// (bit 7); the interrupt (bit 5) stays off.
+constexpr std::uint32_t kDualOneShot32 = (1u << 0) | (1u << 1) | (1u << 6);
+constexpr std::uint32_t kDualEnable = 1u << 7;
+constexpr std::uint32_t kKickCycles = 2;
+}  // namespace
+
+void host_io_kick_begin() {
+  reg(kDualTimer1 + kDualControl) = kDualOneShot32;
+  reg(kDualTimer1 + kDualLoad) = kKickCycles;
+  reg(kDualTimer1 + kDualControl) = kDualOneShot32 | kDualEnable;
+}
+
+void kick_host_io() {
+  reg(kDualTimer1 + kDualLoad) = kKickCycles;  // restarts the expired one-shot
+}
+
 // ---- UARTs ----
 
 void uart_begin(std::uintptr_t base, bool rx_interrupt) {
@@ -116,6 +139,7 @@ void UartLink::on_rx_interrupt() {
     rx_.push(static_cast<std::uint8_t>(reg(base_ + kUartData)));
     ++rx_bytes_;
   }
+  kick_host_io();
 }
 
 std::size_t UartLink::read(std::span<std::uint8_t> out) {

@@ -78,6 +78,17 @@ class ByteRing {
   std::atomic<std::size_t> tail_{0};
 };
 
+/// QEMU's CMSDK UART model holds one received byte, and QEMU's main loop offers the next one only
+/// when it next wakes up — at its next timer deadline, when nothing else happens (hw/char/
+/// cmsdk-apb-uart.c does not call back into the character device when the guest reads DATA).
+/// Left alone, that paces reception at one byte per timer event (measured: about one per
+/// SysTick period; docs/firmware.md, "Measurements"). After taking a byte the receive handlers
+/// restart a one-shot of the otherwise unused dual timer (0x40002000, no interrupt): re-arming a
+/// QEMU timer wakes QEMU's main loop, which then delivers the next byte at once. Real hardware
+/// needs none of this; on it the kick is a harmless timer write.
+void host_io_kick_begin();
+void kick_host_io();
+
 /// Initialises a CMSDK UART (8N1; the divisor only matters on real hardware: QEMU's model does
 /// not pace bytes) with the receive interrupt on or off.
 void uart_begin(std::uintptr_t base, bool rx_interrupt);

@@ -1,7 +1,8 @@
 // `rig run`, `rig resume`, `rig status`: campaigns on the rig (issue 7). A rig is hardware named
 // by a rig configuration (rig.toml: the turntable's and module's ports, the stage's degrees per
 // microstep, the mounting) or the simulated rig (`--sim`: simulated stage and module behind the
-// real drivers, on virtual time unless --time-scale asks for scaled wall time).
+// real drivers, on virtual time unless --time-scale asks for scaled wall time; `--sim --module
+// qemu`: the simulated stage with the module firmware on QEMU's emulated Cortex-M3, on wall time).
 //
 // Ctrl+C once interrupts the run (the table ramps down, the recording is closed, downloaded and
 // kept, the run is marked interrupted and redone by `rig resume`); twice is an emergency stop.
@@ -22,6 +23,7 @@
 #include "rig/campaign/campaign_engine.hpp"
 #include "rig/campaign/campaign_results.hpp"
 #include "rig/campaign/engine_subscribers.hpp"
+#include "rig/campaign/qemu_session.hpp"
 #include "rig/campaign/sim_session.hpp"
 #include "rig/cli/commands.hpp"
 #include "rig/cli/option_checks.hpp"
@@ -49,6 +51,8 @@ struct RigOptions {
   double clock_ppm = 0.0;
   bool jitter = false;
   std::string sd_dir;
+  std::string module = "sim";  // with --sim: sim (simulated module) or qemu (the QEMU image)
+  std::string qemu_image;
 };
 
 struct RunOptions {
@@ -71,6 +75,7 @@ extern "C" void on_sigint(int) {
 // A rig to run on: the simulated one, or hardware from rig.toml. Owns loop, streams, drivers.
 struct Rig {
   std::unique_ptr<campaign::SimSession> sim;
+  std::unique_ptr<campaign::QemuSession> qemu;
   std::unique_ptr<rig::EventLoop> loop;
   std::unique_ptr<rig::ByteStream> table_stream;
   std::unique_ptr<rig::ByteStream> module_stream;
@@ -80,11 +85,39 @@ struct Rig {
 
   std::unique_ptr<campaign::CampaignEngine> engine(db::Store& store) {
     if (sim) return sim->make_engine(store, config);
+    if (qemu) return qemu->make_engine(store, config);
     return std::make_unique<campaign::CampaignEngine>(*loop, *table, *module, store, config);
   }
 };
 
+// The simulated stage with the QEMU module: wall time, so the options of a fully simulated rig
+// that QEMU cannot honour are refused rather than ignored.
+std::unique_ptr<Rig> open_qemu_rig(const RigOptions& o) {
+  if (o.time_scale != 0.0 && o.time_scale != 1.0) {
+    throw std::invalid_argument(fmt::format(
+        "--time-scale {}: --module qemu runs on wall time (QEMU's clock), so it implies 1",
+        o.time_scale));
+  }
+  if (!o.faults.empty() || o.clock_ppm != 0.0 || o.jitter || !o.sd_dir.empty()) {
+    throw std::invalid_argument(
+        "--faults, --clock-ppm, --host-jitter and --sd-dir act on the simulated module: "
+        "--module qemu runs the firmware image as it is (its recordings live in its RAM)");
+  }
+  auto r = std::make_unique<Rig>();
+  campaign::QemuSessionConfig qc;
+  qc.seed = o.seed;
+  qc.profile = sim::parse_sim_profile(o.profile);
+  qc.image = o.qemu_image;
+  r->qemu = std::make_unique<campaign::QemuSession>(qc);
+  r->config = r->qemu->engine_config();
+  return r;
+}
+
 std::unique_ptr<Rig> open_rig(const RigOptions& o, const std::filesystem::path& db_path) {
+  if (o.module == "qemu" && !o.sim) {
+    throw std::invalid_argument("--module qemu needs --sim (the simulated stage beside it)");
+  }
+  if (o.sim && o.module == "qemu") return open_qemu_rig(o);
   auto r = std::make_unique<Rig>();
   if (o.sim) {
     campaign::SimSessionConfig sc;
@@ -306,6 +339,13 @@ void add_rig_options(CLI::App* cmd, RigOptions& r) {
       ->capture_default_str();
   cmd->add_flag("--host-jitter", r.jitter, "Simulate host timing jitter on both serial lines");
   cmd->add_option("--sd-dir", r.sd_dir, "Directory of the simulated SD card (default: DB.sim-sd)");
+  cmd->add_option("--module", r.module,
+                  "With --sim: sim (the simulated module) or qemu (the firmware image on QEMU's "
+                  "mps2-an385, wall time: implies --time-scale 1)")
+      ->check(CLI::IsMember({"sim", "qemu"}))
+      ->capture_default_str();
+  cmd->add_option("--qemu-image", r.qemu_image,
+                  "The QEMU firmware image (default: the one the build made, or $IMURIG_QEMU_IMAGE)");
 }
 
 void add_common(CLI::App* cmd, RunOptions& o) {

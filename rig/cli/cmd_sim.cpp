@@ -10,6 +10,11 @@
 // Fault times (--stall-at-s, --overheat, --low-voltage) are seconds of the simulation's clock,
 // which starts at zero when the process starts and runs --time-scale times faster than the wall.
 //
+// `--module qemu` serves the firmware on an emulated Cortex-M3 instead (QEMU's mps2-an385 board,
+// docs/firmware.md "The QEMU image"): the module line then names the pty of the board's UART0,
+// the BNO055 inside the image senses the stage's trajectory through the motion feed, and time is
+// the wall clock (--time-scale 1).
+//
 // One clock, one world: the module's simulated BNO055 senses the stage's own trajectory
 // (ZaberStageSim is the TableAngleSource), so a recording made while `rig table` turns the stage
 // sees exactly that rotation. The module's SD card is a directory (--sd-dir) that outlives the
@@ -35,6 +40,8 @@
 #include "rig/sim/line_noise_stream.hpp"
 #include "rig/sim/module/sd_card_dir.hpp"
 #include "rig/sim/module/simulated_module.hpp"
+#include "rig/sim/qemu/qemu_module_host.hpp"
+#include "rig/sim/sim_profiles.hpp"
 #include "rig/sim/zaber_stage_sim.hpp"
 #include "rig/transport/event_loop.hpp"
 #include "rig/transport/pty_pair.hpp"
@@ -60,6 +67,8 @@ struct SimOptions {
   double garble_rate = 0.0;
   double drop_byte_rate = 0.0;
   bool no_module = false;
+  std::string module = "sim";  // sim: the simulated module; qemu: the firmware image in QEMU
+  std::string qemu_image;      // empty: the image the build made
   std::string sd_dir;  // empty: <temp>/imurig-sim-sd-<uid>
   double clock_ppm = 0.0;
 };
@@ -111,6 +120,16 @@ sim::ZaberStageConfig stage_config(const SimOptions& o) {
 void run_sim(const SimOptions& o) {
   if (o.time_scale == 0.0) throw std::invalid_argument("--time-scale: rig sim needs 0.1 to 1000");
   campaign::check_sim_time_scale(o.time_scale, "--time-scale");
+  const bool qemu = !o.no_module && o.module == "qemu";
+  if (qemu && o.time_scale != 1.0) {
+    throw std::invalid_argument(fmt::format(
+        "--time-scale {}: --module qemu runs on wall time (QEMU's clock), so it needs 1", o.time_scale));
+  }
+  if (qemu && (!o.sd_dir.empty() || o.clock_ppm != 0.0)) {
+    throw std::invalid_argument(
+        "--sd-dir and --clock-ppm are the simulated module's: --module qemu records into the "
+        "image's RAM on QEMU's clock");
+  }
   if (!(o.duration_s >= 0.0)) throw std::invalid_argument("--duration must be >= 0");
   check_rate(o.garble_rate, "--garble-rate");
   check_rate(o.drop_byte_rate, "--drop-byte-rate");
@@ -129,8 +148,14 @@ void run_sim(const SimOptions& o) {
   // The module on its own pty, its line noise on its own seed stream.
   std::optional<rig::PtyPair> module_pty;
   std::unique_ptr<sim::SimulatedModule> module;
+  std::unique_ptr<sim::QemuModuleHost> qemu_module;
   std::filesystem::path sd_dir;
-  if (!o.no_module) {
+  if (qemu) {
+    sim::QemuModuleConfig qc;
+    qc.image = o.qemu_image;
+    qemu_module = std::make_unique<sim::QemuModuleHost>(
+        loop, sim::make_sim_config(sim::SimProfile::kPaper).world, stage, qc);
+  } else if (!o.no_module) {
     module_pty.emplace(loop);
     sim::SimulatedModuleConfig mc;
     mc.table = &stage;
@@ -164,6 +189,12 @@ void run_sim(const SimOptions& o) {
   if (module_pty) {
     std::cout << "module serial://" << module_pty->slave_path() << "?baud=115200\n"
               << "module storage " << sd_dir.string() << "\n";
+  }
+  if (qemu_module) {
+    std::cout << "module serial://" << qemu_module->qemu().link_pty() << "?baud=115200\n"
+              << "module qemu " << qemu_module->qemu().image().string() << " (pid "
+              << qemu_module->qemu().pid() << ")\n"
+              << "module console " << qemu_module->qemu().console_path().string() << "\n";
   }
   std::cout << fmt::format("time scale {} (simulated seconds per wall second), seed {}\n",
                            o.time_scale, o.seed)
@@ -242,6 +273,13 @@ void add_sim_command(CLI::App& app) {
       ->check(finite_in(0.0, 1.0))
       ->capture_default_str();
   cmd->add_flag("--no-module", o->no_module, "Simulate the turntable alone");
+  cmd->add_option("--module", o->module,
+                  "sim: the simulated module; qemu: the firmware image on QEMU's mps2-an385 "
+                  "(wall time, --time-scale 1)")
+      ->check(CLI::IsMember({"sim", "qemu"}))
+      ->capture_default_str();
+  cmd->add_option("--qemu-image", o->qemu_image,
+                  "The QEMU firmware image (default: the one the build made, or $IMURIG_QEMU_IMAGE)");
   cmd->add_option("--sd-dir", o->sd_dir,
                   "The simulated module's SD card (a directory: new, empty, or a card rig made "
                   "before; default <temp>/imurig-sim-sd-<uid>)");
