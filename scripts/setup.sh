@@ -16,8 +16,10 @@ packages=(
   gnuplot-nox sqlite3 chromium
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
-  # Cortex-M3 compile check of firmware-protocol/ (compile only; no newlib link)
+  # Cortex-M3: the compile check of firmware-protocol/ and the QEMU image (linked with
+  # newlib-nano), and QEMU's mps2-an385 board that runs the image in the tests
   gcc-arm-none-eabi libnewlib-arm-none-eabi libnewlib-dev libstdc++-arm-none-eabi-dev
+  qemu-system-arm
 )
 
 missing=()

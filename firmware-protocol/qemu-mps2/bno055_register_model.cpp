@@ -25,8 +25,8 @@ float acc_range_g(std::uint8_t acc_config) {
 float gyr_range_dps(std::uint8_t gyr_config0) {
   const std::uint8_t code = gyr_config0 & 0x07;
   return code > 4 ? 2000.0f
-                  : static_cast<float>(fw::bno055::gyr_range_dps(
-                        static_cast<fw::bno055::GyrRange>(code)));
+                  : static_cast<float>(
+                        fw::bno055::gyr_range_dps(static_cast<fw::bno055::GyrRange>(code)));
 }
 
 std::int16_t counts(float value_in_lsb, float limit) {

@@ -24,8 +24,8 @@ namespace imurig::mps2 {
 
 class Bno055RegisterModel final : public fw::hal::RegisterBus {
  public:
-  // Noise standard deviations in register counts of the default units (datasheet §3.5-order
-  // magnitudes; documented in docs/firmware.md).
+  // Noise standard deviations in physical units, of the order of the datasheet's output noise
+  // (rev 1.4 Tables 0-1 and 0-2); documented in docs/firmware.md, "The motion feed".
   static constexpr float kNoiseGyroDps = 0.05f;
   static constexpr float kNoiseAccMps2 = 0.015f;
   static constexpr float kNoiseMagUt = 0.3f;

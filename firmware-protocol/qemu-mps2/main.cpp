@@ -109,14 +109,18 @@ void idle(const fw::PollHint& hint) {
 
 using namespace imurig::mps2;
 
-extern "C" void Timer0_Handler() { g_clock.on_wrap_interrupt(); }
+extern "C" void Timer0_Handler() {
+  g_clock.on_wrap_interrupt();
+}
 
 extern "C" void Timer1_Handler() {
   g_timer.acknowledge();
   if (g_module != nullptr) g_module->on_sample_timer();
 }
 
-extern "C" void Uart0Rx_Handler() { g_link.on_rx_interrupt(); }
+extern "C" void Uart0Rx_Handler() {
+  g_link.on_rx_interrupt();
+}
 
 extern "C" void Uart1Rx_Handler() {
   reg(kUart1 + kUartIntStatus) = kUartIntRx;

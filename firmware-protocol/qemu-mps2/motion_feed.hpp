@@ -40,8 +40,12 @@ struct MotionStep {
 };
 
 namespace feed_detail {
-inline void put_f32(std::uint8_t* p, float v) { fw::store_u32(p, std::bit_cast<std::uint32_t>(v)); }
-inline float get_f32(const std::uint8_t* p) { return std::bit_cast<float>(fw::load_u32(p)); }
+inline void put_f32(std::uint8_t* p, float v) {
+  fw::store_u32(p, std::bit_cast<std::uint32_t>(v));
+}
+inline float get_f32(const std::uint8_t* p) {
+  return std::bit_cast<float>(fw::load_u32(p));
+}
 }  // namespace feed_detail
 
 /// Encodes one step with its delimiter into `out`; returns the bytes written (0: `out` too small).
@@ -90,7 +94,8 @@ class MotionFeedDecoder {
       return std::nullopt;
     }
     MotionStep s;
-    s.sim_time_us = fw::load_u32(&raw[2]) | (static_cast<std::uint64_t>(fw::load_u32(&raw[6])) << 32);
+    s.sim_time_us =
+        fw::load_u32(&raw[2]) | (static_cast<std::uint64_t>(fw::load_u32(&raw[6])) << 32);
     for (std::size_t i = 0; i < 3; ++i) {
       s.omega_b_rps[i] = feed_detail::get_f32(&raw[10 + 4 * i]);
       s.specific_force_b_mps2[i] = feed_detail::get_f32(&raw[22 + 4 * i]);

@@ -63,13 +63,19 @@ inline constexpr std::uintptr_t kNvicIspr = 0xE000E200;  // set-pending
 inline constexpr std::uintptr_t kNvicIcpr = 0xE000E280;  // clear-pending
 inline constexpr std::uintptr_t kNvicIpr = 0xE000E400;   // priority bytes
 
-inline void nvic_enable(unsigned irq) { reg(kNvicIser) = 1u << irq; }
+inline void nvic_enable(unsigned irq) {
+  reg(kNvicIser) = 1u << irq;
+}
 inline void nvic_disable(unsigned irq) {
   reg(kNvicIcer) = 1u << irq;
   asm volatile("dsb\n isb" ::: "memory");  // the disable takes effect before the next access
 }
-inline void nvic_set_pending(unsigned irq) { reg(kNvicIspr) = 1u << irq; }
-inline void nvic_clear_pending(unsigned irq) { reg(kNvicIcpr) = 1u << irq; }
+inline void nvic_set_pending(unsigned irq) {
+  reg(kNvicIspr) = 1u << irq;
+}
+inline void nvic_clear_pending(unsigned irq) {
+  reg(kNvicIcpr) = 1u << irq;
+}
 inline void nvic_set_priority(unsigned irq, std::uint8_t priority) {
   *reinterpret_cast<volatile std::uint8_t*>(kNvicIpr + irq) = priority;
 }

@@ -67,9 +67,8 @@ void Mps2SampleTimer::arm(std::uint32_t tick) {
   }
   // At most 171 s fit the 32-bit counter; a later tick fires early and the sampler re-arms.
   constexpr std::uint32_t kMaxUs = 0xFFFFFFFFu / kCyclesPerUs;
-  const std::uint32_t us = static_cast<std::uint32_t>(delta) < kMaxUs
-                               ? static_cast<std::uint32_t>(delta)
-                               : kMaxUs;
+  const std::uint32_t us =
+      static_cast<std::uint32_t>(delta) < kMaxUs ? static_cast<std::uint32_t>(delta) : kMaxUs;
   reg(kTimer1 + kTimerReload) = us * kCyclesPerUs;
   reg(kTimer1 + kTimerCtrl) = kTimerCtrlEnable | kTimerCtrlIrqEnable;
 }
@@ -80,8 +79,12 @@ void Mps2SampleTimer::disarm() {
   nvic_clear_pending(kTimer1Irq);
 }
 
-void Mps2SampleTimer::lock() { nvic_disable(kTimer1Irq); }
-void Mps2SampleTimer::unlock() { nvic_enable(kTimer1Irq); }
+void Mps2SampleTimer::lock() {
+  nvic_disable(kTimer1Irq);
+}
+void Mps2SampleTimer::unlock() {
+  nvic_enable(kTimer1Irq);
+}
 
 void Mps2SampleTimer::acknowledge() {
   reg(kTimer1 + kTimerCtrl) = 0;
@@ -164,7 +167,9 @@ std::size_t UartLink::write(std::span<const std::uint8_t> data) {
 
 // ---- console ----
 
-void Console::begin() { uart_begin(kUart2, false); }
+void Console::begin() {
+  uart_begin(kUart2, false);
+}
 
 void Console::print(std::string_view text) {
   for (char c : text) {

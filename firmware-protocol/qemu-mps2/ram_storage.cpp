@@ -64,8 +64,9 @@ Status RamStorage::append(std::span<const std::uint8_t> data) {
       }
       e.last = c;
     }
-    const std::size_t n =
-        data.size() - done < kClusterSize - in_cluster ? data.size() - done : kClusterSize - in_cluster;
+    const std::size_t n = data.size() - done < kClusterSize - in_cluster
+                              ? data.size() - done
+                              : kClusterSize - in_cluster;
     std::memcpy(cluster(e.last) + in_cluster, data.data() + done, n);
     done += n;
     e.size += static_cast<std::uint32_t>(n);
@@ -73,7 +74,9 @@ Status RamStorage::append(std::span<const std::uint8_t> data) {
   return Status::kOk;
 }
 
-Status RamStorage::sync() { return writing_ >= 0 ? Status::kOk : Status::kIoError; }
+Status RamStorage::sync() {
+  return writing_ >= 0 ? Status::kOk : Status::kIoError;
+}
 
 Status RamStorage::close() {
   if (writing_ < 0) return Status::kIoError;

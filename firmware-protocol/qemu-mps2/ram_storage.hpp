@@ -35,8 +35,7 @@ class RamStorage final : public fw::hal::Storage {
                        std::size_t& got) override;
   fw::hal::Status file_size(std::string_view name, std::uint32_t& size) override;
   fw::hal::Status remove(std::string_view name) override;
-  fw::hal::Status list(std::uint16_t index, fw::hal::FileName& name,
-                       std::uint32_t& size) override;
+  fw::hal::Status list(std::uint16_t index, fw::hal::FileName& name, std::uint32_t& size) override;
 
  private:
   static constexpr std::uint16_t kFree = 0xFFFF;

@@ -344,8 +344,9 @@ void add_rig_options(CLI::App* cmd, RigOptions& r) {
                   "mps2-an385, wall time: implies --time-scale 1)")
       ->check(CLI::IsMember({"sim", "qemu"}))
       ->capture_default_str();
-  cmd->add_option("--qemu-image", r.qemu_image,
-                  "The QEMU firmware image (default: the one the build made, or $IMURIG_QEMU_IMAGE)");
+  cmd->add_option(
+      "--qemu-image", r.qemu_image,
+      "The QEMU firmware image (default: the one the build made, or $IMURIG_QEMU_IMAGE)");
 }
 
 void add_common(CLI::App* cmd, RunOptions& o) {

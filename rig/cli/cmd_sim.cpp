@@ -69,7 +69,7 @@ struct SimOptions {
   bool no_module = false;
   std::string module = "sim";  // sim: the simulated module; qemu: the firmware image in QEMU
   std::string qemu_image;      // empty: the image the build made
-  std::string sd_dir;  // empty: <temp>/imurig-sim-sd-<uid>
+  std::string sd_dir;          // empty: <temp>/imurig-sim-sd-<uid>
   double clock_ppm = 0.0;
 };
 
@@ -123,7 +123,8 @@ void run_sim(const SimOptions& o) {
   const bool qemu = !o.no_module && o.module == "qemu";
   if (qemu && o.time_scale != 1.0) {
     throw std::invalid_argument(fmt::format(
-        "--time-scale {}: --module qemu runs on wall time (QEMU's clock), so it needs 1", o.time_scale));
+        "--time-scale {}: --module qemu runs on wall time (QEMU's clock), so it needs 1",
+        o.time_scale));
   }
   if (qemu && (!o.sd_dir.empty() || o.clock_ppm != 0.0)) {
     throw std::invalid_argument(
@@ -278,8 +279,9 @@ void add_sim_command(CLI::App& app) {
                   "(wall time, --time-scale 1)")
       ->check(CLI::IsMember({"sim", "qemu"}))
       ->capture_default_str();
-  cmd->add_option("--qemu-image", o->qemu_image,
-                  "The QEMU firmware image (default: the one the build made, or $IMURIG_QEMU_IMAGE)");
+  cmd->add_option(
+      "--qemu-image", o->qemu_image,
+      "The QEMU firmware image (default: the one the build made, or $IMURIG_QEMU_IMAGE)");
   cmd->add_option("--sd-dir", o->sd_dir,
                   "The simulated module's SD card (a directory: new, empty, or a card rig made "
                   "before; default <temp>/imurig-sim-sd-<uid>)");

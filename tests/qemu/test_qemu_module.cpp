@@ -36,7 +36,8 @@ constexpr double kTableRateRadS = 90.0 * kDegToRad;
 
 /// QEMU with the image, the motion feed of `table`, and the real module client on UART0's pty.
 struct QemuBench {
-  explicit QemuBench(const sim::TableAngleSource& table) {
+  explicit QemuBench(const sim::TableAngleSource& table,
+                     rig::module::ClientOptions options = rig::module::ClientOptions{}) {
     rig::set_time_mode(rig::TimeMode::kScaledWall, 1.0);
     loop = std::make_unique<rig::EventLoop>();
     host = std::make_unique<sim::QemuModuleHost>(
@@ -44,7 +45,7 @@ struct QemuBench {
     rig::SerialSettings s;
     s.path = host->qemu().link_pty();
     link = rig::open_serial(*loop, s);
-    client = std::make_unique<rig::module::ModuleClient>(*loop, *link);
+    client = std::make_unique<rig::module::ModuleClient>(*loop, *link, options);
   }
   ~QemuBench() {
     client.reset();
@@ -157,30 +158,38 @@ TEST(QemuModule, RecordsThirtySecondsAndDownloadsThemBitExact) {
   const auto stack = q.console_stat("stack_bytes");
   ASSERT_TRUE(hwm && stack) << "no stats line on the console: " << q.console();
   EXPECT_LT(*hwm, *stack) << "the stack overflowed its painted region";
-  std::cout << "qemu download: " << bytes.size() << " B in " << wall_s << " s of wall time = "
-            << static_cast<double>(bytes.size()) / wall_s << " B/s\n"
+  std::cout << "qemu download: " << bytes.size() << " B in " << wall_s
+            << " s of wall time = " << static_cast<double>(bytes.size()) / wall_s << " B/s\n"
             << "qemu sampler: worst lateness during the record "
             << q.console_stat("rec_max_late_us").value_or(0) << " µs, " << dropped
             << " slots dropped, stack high-water " << *hwm << " of " << *stack << " B\n";
   std::filesystem::remove_all(dir);
 }
 
-/// One burst, then a Status request through the client's normal §4.1 retries.
+/// One burst, then a Status request (§4.1's 250 ms timeout, retried). The burst is handed to the
+/// pty at once, but QEMU's UART takes it a byte at a time (docs/firmware.md, "Measurements": about
+/// 13–20 kB/s), so the retry budget is a generous liveness bound — 20 × 250 ms — and the assertion
+/// is that the request is answered, with the right content, after the module drained the burst.
 void expect_answer_after(QemuBench& bench, const std::vector<std::uint8_t>& burst,
                          const char* what) {
   bench.write_raw(burst);
   const auto t0 = std::chrono::steady_clock::now();
   const auto status = bench.client->status();
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  EXPECT_TRUE(status.ok()) << what << ": the next good request was not answered: "
+  ASSERT_TRUE(status.ok()) << what << ": the next good request was not answered: "
                            << status.error().message;
+  EXPECT_EQ(status->state, fw::ModuleState::kIdle) << what;
+  EXPECT_EQ(status->sensor_errors, 0u) << what;
   std::cout << "qemu burst " << what << ": next answer after " << s * 1000.0 << " ms\n";
 }
 
 TEST(QemuModule, AnswersTheNextGoodRequestAfterInputBursts) {
   if (!qemu_available()) return;
   const sim::ScriptedProfile table({sim::ProfilePhase::rest(600.0)});
-  QemuBench bench(table);
+  rig::module::ClientOptions options;
+  options.answer_timeout = 250ms;
+  options.max_retries = 20;
+  QemuBench bench(table, options);
   ASSERT_TRUE(bench.client->identify().ok());
 
   std::vector<std::uint8_t> statuses;  // 24 Status requests in one write
@@ -189,7 +198,10 @@ TEST(QemuModule, AnswersTheNextGoodRequestAfterInputBursts) {
     const std::size_t n = fw::encode_message(fw::StatusRequest{}, id, frame);
     statuses.insert(statuses.end(), frame.begin(), frame.begin() + static_cast<long>(n));
   }
+  const std::uint64_t frames_before = bench.client->stats().frames_received;
   expect_answer_after(bench, statuses, "24 Status requests in one write");
+  // Every one of the 24 was answered (in order, so before the client's own request).
+  EXPECT_GE(bench.client->stats().frames_received - frames_before, 25u);
 
   std::mt19937 rng(1);
   std::vector<std::uint8_t> noise(4096);

@@ -71,8 +71,8 @@ QemuModule::QemuModule(QemuModuleConfig config) : config_(std::move(config)) {
   }
   const auto qemu = find_program(config_.qemu);
   if (!qemu) {
-    throw std::runtime_error(fmt::format("{} not found: the QEMU module needs it; {}",
-                                         config_.qemu, kQemuInstallHint));
+    throw std::runtime_error(
+        fmt::format("{} not found: the QEMU module needs it; {}", config_.qemu, kQemuInstallHint));
   }
   if (config_.image.empty()) config_.image = default_qemu_image();
   if (config_.image.empty() || !std::filesystem::is_regular_file(config_.image)) {
@@ -86,20 +86,13 @@ QemuModule::QemuModule(QemuModuleConfig config) : config_(std::move(config)) {
   console_path_ = config_.work_dir / "console.log";
   std::filesystem::remove(console_path_);
 
-  const std::vector<std::string> args = {qemu->string(),
-                                         "-M",
-                                         "mps2-an385",
-                                         "-nographic",
-                                         "-monitor",
-                                         "none",
-                                         "-kernel",
-                                         config_.image.string(),
-                                         "-serial",
-                                         "pty",
-                                         "-serial",
-                                         "pty",
-                                         "-serial",
-                                         "file:" + console_path_.string()};
+  const std::vector<std::string> args = {qemu->string(), "-M",
+                                         "mps2-an385",   "-nographic",
+                                         "-monitor",     "none",
+                                         "-kernel",      config_.image.string(),
+                                         "-serial",      "pty",
+                                         "-serial",      "pty",
+                                         "-serial",      "file:" + console_path_.string()};
   const int log_fd = ::open(log_path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (log_fd < 0) {
     throw std::runtime_error(fmt::format("{}: cannot create QEMU's log", log_path_.string()));
@@ -144,8 +137,8 @@ QemuModule::QemuModule(QemuModuleConfig config) : config_(std::move(config)) {
   }
   throw std::runtime_error(fmt::format(
       "{} did not start the module within {} ms (ptys '{}', '{}'; console: '{}'; QEMU said: '{}')",
-      qemu->string(), config_.start_timeout.count(), link_pty_, feed_pty_,
-      slurp(console_path_), log));
+      qemu->string(), config_.start_timeout.count(), link_pty_, feed_pty_, slurp(console_path_),
+      log));
 }
 
 QemuModule::~QemuModule() {
@@ -186,7 +179,9 @@ void QemuModule::stop() noexcept {
   pid_ = -1;
 }
 
-std::string QemuModule::console() const { return slurp(console_path_); }
+std::string QemuModule::console() const {
+  return slurp(console_path_);
+}
 
 std::optional<std::uint64_t> QemuModule::console_stat(const std::string& key) const {
   const std::string text = console();

@@ -24,10 +24,10 @@ inline constexpr const char* kQemuInstallHint =
     "install it with `apt-get install qemu-system-arm` (scripts/setup.sh does)";
 
 struct QemuModuleConfig {
-  std::filesystem::path image;        // the ELF; empty: default_qemu_image()
+  std::filesystem::path image;     // the ELF; empty: default_qemu_image()
   std::filesystem::path work_dir;  // QEMU's log and the console file; empty: a fresh temporary
                                    // directory, removed with the module
-  std::string qemu = "qemu-system-arm";  // program name or path
+  std::string qemu = "qemu-system-arm";             // program name or path
   std::chrono::milliseconds start_timeout{10'000};  // for the pty announcements and the boot
 };
 
