@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Compile-only check that firmware-protocol/ builds freestanding for the Arduino Due (Cortex-M3):
 # no exceptions, no RTTI, no heap. Compiles every .cpp below firmware-protocol/ (subfolders
-# included, except the Arduino sketch adapter arduino/, built only by the Arduino IDE) with the
+# included, except the board code: the Arduino sketch adapter arduino/, built only by the Arduino
+# IDE, and the QEMU image qemu-mps2/, linked by its own build) with the
 # project's warning set, then reports code (.text, which includes .rodata) and static RAM
 # (.data + .bss) per object and in total with arm-none-eabi-size. Linking would need newlib's
 # C++ runtime; compiling does not. Run by scripts/test.sh.

@@ -23,11 +23,12 @@ imurig_test_suite(test_db db imurig_db imurig_rig)
 imurig_test_suite(test_firmware_protocol firmware-protocol imurig_firmware_protocol imurig_rig)
 imurig_test_suite(test_robustness robustness imurig_rig)
 
-# The module firmware on QEMU's mps2-an385 (tests/qemu/), in builds that make the image (the dev
-# preset). Without arm-none-eabi-gcc or QEMU its tests fail saying what to install.
-if(IMURIG_QEMU_IMAGE)
-  imurig_test_suite(test_qemu qemu imurig_rig)
-  if(TARGET qemu_mps2_image)
-    add_dependencies(test_qemu qemu_mps2_image)
-  endif()
+# The module firmware on QEMU's mps2-an385 (tests/qemu/). QemuModule.* need the image that builds
+# with IMURIG_QEMU_IMAGE (the dev preset) and QEMU; without either they fail saying what to
+# install (the asan preset, which builds no image, leaves them out by name). The image's portable
+# pieces (the motion feed, the RAM disk, compiled for the host here) are tested in every build.
+imurig_test_suite(test_qemu qemu imurig_rig)
+target_sources(test_qemu PRIVATE ${PROJECT_SOURCE_DIR}/firmware-protocol/qemu-mps2/ram_storage.cpp)
+if(TARGET qemu_mps2_image)
+  add_dependencies(test_qemu qemu_mps2_image)
 endif()

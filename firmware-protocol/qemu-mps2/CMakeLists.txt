@@ -7,7 +7,7 @@ cmake_minimum_required(VERSION 3.25)
 project(imurig_qemu_mps2 LANGUAGES CXX)
 
 set(IMURIG_ROOT ${CMAKE_CURRENT_SOURCE_DIR}/../..)
-# Budgets (docs/firmware.md, "Sizes"): a quarter of the Due's 512 KiB flash, and two thirds of
+# Budgets (docs/firmware.md, "Size budget"): a quarter of the Due's 512 KiB flash, and two thirds of
 # its 96 KiB RAM including the 16 KiB stack, so the same core fits the Due with room to spare.
 set(IMURIG_FLASH_BUDGET 131072 CACHE STRING "Flash (code + read-only data + .data image) budget, bytes")
 set(IMURIG_RAM_BUDGET 65536 CACHE STRING "RAM (.data + .bss + stack, without the RAM disk) budget, bytes")

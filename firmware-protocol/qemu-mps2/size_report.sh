@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Size report of the linked QEMU image (docs/firmware.md, "Sizes"): flash (vector table, code,
+# Size report of the linked QEMU image (docs/firmware.md, "Size budget"): flash (vector table, code,
 # read-only data, the .data image) and RAM (.data + .bss + the stack, without the RAM disk),
 # beside the Arduino Due's 512 KiB flash / 96 KiB RAM, the ten largest symbols, and a check that
 # no heap or exception machinery was linked. Exits 1 above a budget.
@@ -24,11 +24,11 @@ if "$nm_tool" "$elf" | grep -E ' (malloc|free|_sbrk|_malloc_r|__cxa_throw|__cxa_
 fi
 status=0
 if [ "$flash" -gt "$flash_budget" ]; then
-  echo "qemu image: flash ${flash} B is over the budget of ${flash_budget} B (docs/firmware.md, Sizes)" >&2
+  echo "qemu image: flash ${flash} B is over the budget of ${flash_budget} B (docs/firmware.md, 'Size budget')" >&2
   status=1
 fi
 if [ "$ram" -gt "$ram_budget" ]; then
-  echo "qemu image: RAM ${ram} B is over the budget of ${ram_budget} B (docs/firmware.md, Sizes)" >&2
+  echo "qemu image: RAM ${ram} B is over the budget of ${ram_budget} B (docs/firmware.md, 'Size budget')" >&2
   status=1
 fi
 exit "$status"

@@ -1,4 +1,4 @@
-// Stack high-water mark by painting (docs/firmware.md, "Sizes"): the reset handler fills the
+// Stack high-water mark by painting (docs/firmware.md, "Size budget"): the reset handler fills the
 // stack below its own frame with a pattern; the deepest word that no longer holds it bounds the
 // stack used since boot. Freestanding.
 #pragma once

@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -103,6 +104,8 @@ QemuModule::QemuModule(QemuModuleConfig config) : config_(std::move(config)) {
     throw std::runtime_error("fork failed: cannot start " + qemu->string());
   }
   if (pid_ == 0) {
+    // QEMU ends with its parent, even one that crashed or was killed: no orphan keeps the ptys.
+    ::prctl(PR_SET_PDEATHSIG, SIGTERM);
     ::dup2(log_fd, STDOUT_FILENO);
     ::dup2(log_fd, STDERR_FILENO);
     const int null_fd = ::open("/dev/null", O_RDONLY);
