@@ -322,6 +322,14 @@ db::RunStatus CampaignEngine::execute(const db::RunRecord& run, const seq::Campa
   emit(event_for(EngineEvent::Kind::kRunStart, &run));
   const std::size_t index = static_cast<std::size_t>(run.campaign_run_number - 1);
 
+  // A segment carries a duration only for rests and timed rotations; a revolutions phase lasts
+  // as long as its ramps and cruise take at the table's acceleration, which the timeline knows
+  // (sequences/timeline.hpp, the same arithmetic as the simulated table).
+  const seq::RunTiming timing = seq::build_run_timing(campaign, index);
+  auto phase_length = [&](const PhaseRecord& p) {
+    return p.index < timing.phases.size() ? timing.phases[p.index].duration_s()
+                                          : p.segment.duration_s;
+  };
   RecorderHooks hooks;
   hooks.on_phase_start = [&](const PhaseRecord& p) {
     db::crash_point("engine.phase.start");  // between phases (the first: at rest)
@@ -330,14 +338,14 @@ db::RunStatus CampaignEngine::execute(const db::RunRecord& run, const seq::Campa
     e.detail = {{"index", p.index + 1},
                 {"phases", campaign.runs[index].phases.size()},
                 {"describe", seq::describe(phase)},
-                {"duration_s", p.segment.duration_s}};
+                {"duration_s", phase_length(p)}};
     emit(e);
   };
   double phase_started_s = 0.0, phase_length_s = 0.0, last_progress_s = -1e9;
   std::size_t readbacks = 0;
   hooks.on_phase_start = [&, on_phase = hooks.on_phase_start](const PhaseRecord& p) {
     phase_started_s = rig::seconds_since_start(p.t_begin);
-    phase_length_s = p.segment.duration_s;
+    phase_length_s = phase_length(p);
     on_phase(p);
   };
   hooks.on_readback = [&](const rig::PositionReading& r) {

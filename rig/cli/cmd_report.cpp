@@ -85,8 +85,9 @@ void add_report_command(CLI::App& app) {
   cmd->add_option("--estimators", options->estimators,
                   "Only these estimators (comma-separated or repeated; default: every one)")
       ->delimiter(',');
-  cmd->add_option("--threads", options->threads,
-                  "Workers for recomputed estimates and figure rendering (0: one per core)")
+  cmd->add_option(
+         "--threads", options->threads,
+         "Workers for recomputed estimates (0: one per core; one gnuplot draws every figure)")
       ->check(count_in(0, 1024))
       ->capture_default_str();
   cmd->callback([options] { run_report(*options); });

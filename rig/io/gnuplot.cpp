@@ -11,6 +11,7 @@
 #include <cstring>
 #include <fstream>
 #include <stdexcept>
+#include <utility>
 
 #include "rig/io/float_format.hpp"
 
@@ -117,11 +118,12 @@ std::string plot_data(const PlotSpec& spec) {
 std::string plot_script(const PlotSpec& spec, const std::string& data_file,
                         const std::string& png_file, const std::string& svg_file) {
   const std::string size = std::to_string(spec.width_px) + "," + std::to_string(spec.height_px);
+  const std::string font = "font 'Sans," + std::to_string(spec.font_pt) + "'";
   std::string s;
   s += "# written by imurig (rig/io/gnuplot.cpp); run `gnuplot " +
        fs::path(data_file).stem().string() + ".gp` in this directory to redraw\n";
   s += "set encoding utf8\n";
-  s += "set terminal pngcairo size " + size + " font 'Sans,10' enhanced\n";
+  s += "set terminal pngcairo size " + size + " " + font + " enhanced\n";
   s += "set output " + quoted(png_file) + "\n";
   // Text is literal (noenhanced: '_' and '^' in names stay as typed); only the log tics use
   // enhanced mode for their superscripts.
@@ -149,28 +151,88 @@ std::string plot_script(const PlotSpec& spec, const std::string& data_file,
     s += plot_clause(spec.series[i], i, data_file);
   }
   s += "\n";
-  s += "set terminal svg size " + size + " font 'Sans,10' enhanced background '#ffffff'\n";
+  s += "set terminal svg size " + size + " " + font + " enhanced background '#ffffff'\n";
   s += "set output " + quoted(svg_file) + "\n";
   s += "replot\n";
   s += "unset output\n";
   return s;
 }
 
-PlotFiles render_plot(const PlotSpec& spec, const fs::path& out_stem) {
-  const fs::path dir = out_stem.has_parent_path() ? out_stem.parent_path() : fs::path(".");
+namespace {
+
+fs::path directory_of(const fs::path& p) {
+  return p.has_parent_path() ? p.parent_path() : fs::path(".");
+}
+
+// Writes <out_stem>.dat and <out_stem>.gp; gnuplot is not run yet.
+PlotFiles write_plot_files(const PlotSpec& spec, const fs::path& out_stem) {
+  const fs::path dir = directory_of(out_stem);
   const std::string stem = out_stem.filename().string();
   if (stem.empty()) throw std::invalid_argument("render_plot: empty output stem");
   PlotFiles files{dir / (stem + ".dat"), dir / (stem + ".gp"), dir / (stem + ".png"),
                   dir / (stem + ".svg")};
   write_text_file(files.data, plot_data(spec));
   write_text_file(files.script, plot_script(spec, stem + ".dat", stem + ".png", stem + ".svg"));
-  run_gnuplot(files.script.filename(), dir);
+  return files;
+}
+
+void check_images(const PlotFiles& files) {
   for (const fs::path& image : {files.png, files.svg}) {
     std::error_code ec;
     if (!fs::exists(image, ec) || fs::file_size(image, ec) == 0) {
       fail("gnuplot ran " + files.script.string() + " but did not write " + image.string());
     }
   }
+}
+
+// gnuplot `cd` argument leading from `from` to `to` (both directories), and the way back.
+std::pair<std::string, std::string> relative_dirs(const fs::path& from, const fs::path& to) {
+  const fs::path there =
+      fs::absolute(to).lexically_normal().lexically_relative(fs::absolute(from).lexically_normal());
+  if (there.empty()) fail("cannot reach " + to.string() + " from " + from.string());
+  std::string back;
+  for (const fs::path& part : there) {
+    if (part == ".") continue;
+    if (part == "..") fail("batch figure " + to.string() + " lies outside " + from.string());
+    back += back.empty() ? ".." : "/..";
+  }
+  return {there.generic_string(), back.empty() ? "." : back};
+}
+
+}  // namespace
+
+PlotFiles render_plot(const PlotSpec& spec, const fs::path& out_stem) {
+  const PlotFiles files = write_plot_files(spec, out_stem);
+  run_gnuplot(files.script.filename(), directory_of(out_stem));
+  check_images(files);
+  return files;
+}
+
+std::string batch_script_text(const std::vector<PlotJob>& jobs, const fs::path& batch_script) {
+  const fs::path home = directory_of(batch_script);
+  std::string s =
+      "# written by imurig (rig/io/gnuplot.cpp): every figure of this report in one gnuplot run;\n"
+      "# run `gnuplot " +
+      batch_script.filename().string() + "` in this directory to redraw them all\n";
+  for (const PlotJob& job : jobs) {
+    const auto [there, back] = relative_dirs(home, directory_of(job.out_stem));
+    s += "cd " + quoted(there) + "\n";
+    s += "load " + quoted(job.out_stem.filename().string() + ".gp") + "\n";
+    s += "cd " + quoted(back) + "\n";
+    s += "reset\n";
+  }
+  return s;
+}
+
+std::vector<PlotFiles> render_plots(const std::vector<PlotJob>& jobs,
+                                    const fs::path& batch_script) {
+  std::vector<PlotFiles> files;
+  files.reserve(jobs.size());
+  for (const PlotJob& job : jobs) files.push_back(write_plot_files(job.spec, job.out_stem));
+  if (jobs.empty()) return files;
+  write_text_file(batch_script, batch_script_text(jobs, batch_script));
+  run_gnuplot(batch_script.filename(), directory_of(batch_script));
+  for (const PlotFiles& f : files) check_images(f);
   return files;
 }
 

@@ -51,6 +51,7 @@ struct PlotSpec {
   bool grid = true;
   int width_px = 900;
   int height_px = 650;
+  int font_pt = 10;  // of every text of the figure (title, labels, tics, legend)
   std::vector<PlotSeries> series;
   std::vector<std::string> extra_commands;  // raw gnuplot lines, run just before `plot`
 };
@@ -77,6 +78,25 @@ std::string plot_script(const PlotSpec& spec, const std::string& data_file,
 /// <out_stem>.png and <out_stem>.svg. Throws std::runtime_error naming the file or gnuplot's
 /// error; creates no directories (the caller does).
 PlotFiles render_plot(const PlotSpec& spec, const std::filesystem::path& out_stem);
+
+/// One figure of a batch: its spec and where its files go (<out_stem>.{dat,gp,png,svg}).
+struct PlotJob {
+  PlotSpec spec;
+  std::filesystem::path out_stem;
+};
+
+/// The script that renders a batch: for each job, `cd` into its directory (relative to the
+/// directory of `batch_script`), `load` its own .gp, come back and `reset`.
+std::string batch_script_text(const std::vector<PlotJob>& jobs,
+                              const std::filesystem::path& batch_script);
+
+/// Every job's .dat and .gp as render_plot writes them, then `batch_script` (batch_script_text),
+/// and ONE gnuplot run on it in batch_script's directory: a report with twenty figures pays
+/// gnuplot's start-up (≈ 0.15 s with the cairo terminals) once. The per-figure scripts stay
+/// standalone. Throws like render_plot; gnuplot stops at the first failing figure and its
+/// message names that figure's script and line.
+std::vector<PlotFiles> render_plots(const std::vector<PlotJob>& jobs,
+                                    const std::filesystem::path& batch_script);
 
 /// Runs gnuplot on `script_file` with `working_dir` as its current directory. Throws
 /// std::runtime_error when gnuplot cannot be started (not installed) or exits with an error,

@@ -18,7 +18,7 @@ std::string_view extension(ImageFormat format);  // "png", "svg"
 struct ReportOptions {
   ImageFormat format = ImageFormat::kSvg;
   std::vector<std::string> estimators;  // empty: every estimator stored
-  unsigned threads = 0;                 // recomputation workers; 0: one per core
+  unsigned threads = 0;                 // workers recomputing estimates; 0: one per core
 };
 
 /// What a report wrote: the page and every file of every figure.
@@ -26,6 +26,7 @@ struct ReportOutput {
   std::filesystem::path index;
   std::vector<std::filesystem::path> pages;  // index first, then run pages
   std::vector<std::filesystem::path> files;  // .dat, .gp, .png, .svg of every figure
+  std::filesystem::path figure_script;       // figures.gp: every figure in one gnuplot run
 };
 
 }  // namespace imurig::report

@@ -28,9 +28,29 @@ struct EstimatorLine {
 
 enum class AttitudeAngle { kYaw, kPitch };
 
-/// Yaw (paper Fig. 6) or pitch (Fig. 9) of every estimator against the truth over time.
+/// A time window in seconds from the first gyro sample.
+struct TimeWindow {
+  double begin_s = 0.0;
+  double end_s = 0.0;
+};
+
+/// Yaw (paper Fig. 6) or pitch (Fig. 9) of every estimator against the truth over time; with a
+/// window, only the samples inside it (thinned to kMaxPlotPoints there, not over the record).
 io::PlotSpec attitude_plot(AttitudeAngle angle, std::span<const est::TruthSample> truth,
-                           std::span<const EstimatorLine> lines, const std::string& title);
+                           std::span<const EstimatorLine> lines, const std::string& title,
+                           const std::optional<TimeWindow>& window = std::nullopt);
+
+/// The zoom of a rotation record: from 2 s before the table starts turning (the first truth
+/// sample in motion) over `revolutions` revolutions at `rate_dps` plus the ramp. A whole
+/// 600 s record at 270 °/s wraps yaw 450 times: drawn whole it is a solid block. None when the
+/// truth never moves or the rate is not positive.
+std::optional<TimeWindow> first_revolutions_window(std::span<const est::TruthSample> truth,
+                                                   double rate_dps, double revolutions);
+
+/// Total attitude error (the angle of q_est ⊗ q_true⁻¹, docs/estimators.md) of every estimator
+/// over time, each estimate against the truth sample at or before it.
+io::PlotSpec attitude_error_plot(std::span<const est::TruthSample> truth,
+                                 std::span<const EstimatorLine> lines, const std::string& title);
 
 /// One estimator's gyro-bias estimate per axis over time (Figs. 8 and 10), with the true bias
 /// (dashed) when every truth sample carries it.
@@ -50,14 +70,22 @@ io::PlotSpec container_acceleration_plot(std::span<const TriadSample> acc,
 io::PlotSpec mag_circle_plot(std::span<const TriadSample> raw_mag,
                              const analysis::HardIronEstimate& hard_iron);
 
-/// y(x) lines, one per label (the campaign's RMSE against rate).
-struct XyLine {
+/// One estimator's error at each commanded rate over the repeats of a campaign: the mean and
+/// the smallest and largest value of the runs at that rate.
+struct RateSpread {
   std::string label;
-  std::vector<double> x;
-  std::vector<double> y;
+  std::vector<double> rate_dps;
+  std::vector<double> mean;
+  std::vector<double> min;
+  std::vector<double> max;
+  std::vector<int> runs;
 };
-io::PlotSpec rate_plot(std::span<const XyLine> lines, const std::string& title,
-                       const std::string& y_label);
+
+/// The campaign summary: each estimator's mean against the commanded rate (log axis, ticks at
+/// the rates) with bars from the smallest to the largest repeat, the estimators shifted apart
+/// a little so their bars do not hide each other.
+io::PlotSpec rate_spread_plot(std::span<const RateSpread> lines, const std::string& title,
+                              const std::string& y_label);
 
 /// Stable line colour of the i-th estimator.
 std::string line_color(std::size_t index);

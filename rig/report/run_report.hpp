@@ -10,6 +10,7 @@
 #include <string>
 
 #include "db/store.hpp"
+#include "rig/report/figure_batch.hpp"
 #include "rig/report/report_options.hpp"
 
 namespace imurig::report {
@@ -17,14 +18,16 @@ namespace imurig::report {
 /// Directory name of a run's figures inside the report directory: "run-<run_number>".
 std::string run_figure_dir(const db::RunRecord& run);
 
-/// Writes the run's page `dir/page_name` and its figures under dir/run-<N>/ (created), adding
-/// every file to `out`. `back_link` (relative href, may be empty) is shown as a link at the top.
-/// Throws std::runtime_error when gnuplot fails or a file cannot be written.
+/// Writes the run's page `dir/page_name` and queues its figures (under dir/run-<N>/) in
+/// `figures`, which the caller renders (FigureBatch::render_all) once every page is written.
+/// `back_link` (relative href, may be empty) is shown as a link at the top. Throws
+/// std::runtime_error when a file cannot be written.
 void write_run_page(db::Store& store, const db::RunRecord& run, const std::filesystem::path& dir,
                     const std::string& page_name, const std::string& back_link,
-                    const ReportOptions& options, ReportOutput& out);
+                    const ReportOptions& options, FigureBatch& figures, ReportOutput& out);
 
-/// The report of one run: dir/index.html and dir/run-<N>/ (dir created if needed).
+/// The report of one run: dir/index.html and dir/run-<N>/ (dir created if needed), every
+/// figure rendered by one gnuplot run. Throws std::runtime_error when gnuplot fails.
 ReportOutput write_run_report(db::Store& store, const db::RunRecord& run,
                               const std::filesystem::path& dir, const ReportOptions& options);
 

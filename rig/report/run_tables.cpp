@@ -1,5 +1,8 @@
 #include "rig/report/run_tables.hpp"
 
+#include <fmt/format.h>
+
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -13,8 +16,9 @@ std::string opt_text(const std::optional<std::string>& s) {
   return s ? *s : "-";
 }
 
+// Six significant digits for a person (the table rate read back is 90.00005722045898 °/s).
 std::string number(double v) {
-  return std::isfinite(v) ? io::format_shortest(v) : "-";
+  return std::isfinite(v) ? fmt::format("{:.6g}", v) : "-";
 }
 
 double json_number(const nlohmann::json& j, const char* key) {
@@ -77,64 +81,99 @@ std::vector<std::pair<std::string, std::string>> run_metadata(const RunReportDat
   return rows;
 }
 
-io::ResultTable calibration_table(std::span<const db::CalibrationRecord> calibrations) {
-  io::ResultTable t({{"kind"}, {"method"}, {"status"}, {"value"}, {"quality"}, {"created"}});
-  for (const db::CalibrationRecord& c : calibrations) {
-    t.add_row({c.kind, c.method, std::string(db::to_string(c.status)), c.value.dump(),
-               c.quality.dump(), c.created_at});
+std::string calibration_heading(const db::CalibrationRecord& c) {
+  return label_and_unit(c.kind).first + ": " + c.method + ", " +
+         std::string(db::to_string(c.status)) + ", " + c.created_at;
+}
+
+std::vector<Field> calibration_fields(const db::CalibrationRecord& c) {
+  std::vector<Field> fields = json_fields(c.value);
+  for (Field& f : json_fields(c.quality, "quality")) {
+    f.label = "quality · " + f.label;
+    fields.push_back(std::move(f));
   }
-  return t;
+  return fields;
 }
 
 io::ResultTable noise_model_table(std::span<const db::NoiseModelRecord> models) {
-  io::ResultTable t({{"sensor"}, {"method"}, {"model"}, {"created"}});
-  for (const db::NoiseModelRecord& m : models) {
-    t.add_row({m.sensor, m.method, m.model.dump(), m.created_at});
+  io::ResultTable t({{"sensor"}, {"method"}, {"created"}});
+  for (const db::NoiseModelRecord& m : models) t.add_row({m.sensor, m.method, m.created_at});
+  return t;
+}
+
+namespace {
+
+std::string source_text(const EstimatorSeries& s) {
+  std::string source = s.estimates.empty() ? "none" : std::string(to_string(s.source));
+  if (s.recomputed_matches)
+    source += *s.recomputed_matches ? " (metrics equal)" : " (metrics differ)";
+  return source;
+}
+
+}  // namespace
+
+io::ResultTable paper_metrics_table(std::span<const EstimatorSeries> series) {
+  io::ResultTable t({{"estimator"},
+                     {"init"},
+                     {"analysis"},
+                     {"q_w RMSE", 4},
+                     {"q_x RMSE", 4},
+                     {"q_y RMSE", 4},
+                     {"q_z RMSE", 4}});
+  for (const EstimatorSeries& s : series) {
+    const est::RunMetrics& m = s.stored_metrics;
+    t.add_row({s.analysis.estimator, s.analysis.init_mode, s.analysis.id,
+               io::number_or_missing(m.quat_component_rmse_wxyz[0]),
+               io::number_or_missing(m.quat_component_rmse_wxyz[1]),
+               io::number_or_missing(m.quat_component_rmse_wxyz[2]),
+               io::number_or_missing(m.quat_component_rmse_wxyz[3])});
   }
   return t;
 }
 
-io::ResultTable metrics_table(std::span<const EstimatorSeries> series) {
+io::ResultTable our_metrics_table(std::span<const EstimatorSeries> series) {
   io::ResultTable t({{"estimator"},
                      {"init"},
-                     {"analysis"},
-                     {"q_rmse_w", 4},
-                     {"q_rmse_x", 4},
-                     {"q_rmse_y", 4},
-                     {"q_rmse_z", 4},
-                     {"total_rmse_deg", 2},
-                     {"total_motion_rmse_deg", 2},
-                     {"total_late_rmse_deg", 2},
-                     {"heading_rmse_deg", 2},
-                     {"inclination_rmse_deg", 2},
-                     {"yaw_rmse_deg", 2},
-                     {"pitch_rmse_deg", 2},
-                     {"settling_s", 1},
-                     {"container_acc_rmse_mps2", 3},
+                     {"total [°]", 2},
+                     {"total, motion [°]", 2},
+                     {"total, late [°]", 2},
+                     {"heading, motion [°]", 2},
+                     {"inclination, motion [°]", 2},
+                     {"yaw [°]", 2},
+                     {"pitch [°]", 2},
+                     {"settling [s]", 1},
+                     {"container acc. [m/s²]", 3},
                      {"estimates"}});
   for (const EstimatorSeries& s : series) {
     const est::RunMetrics& m = s.stored_metrics;
-    std::string source = s.estimates.empty() ? "none" : std::string(to_string(s.source));
-    if (s.recomputed_matches)
-      source += *s.recomputed_matches ? " (metrics equal)" : " (metrics differ)";
     t.add_row(
-        {s.analysis.estimator, s.analysis.init_mode, s.analysis.id,
-         io::number_or_missing(m.quat_component_rmse_wxyz[0]),
-         io::number_or_missing(m.quat_component_rmse_wxyz[1]),
-         io::number_or_missing(m.quat_component_rmse_wxyz[2]),
-         io::number_or_missing(m.quat_component_rmse_wxyz[3]),
-         io::number_or_missing(m.total_error_rmse_deg),
+        {s.analysis.estimator, s.analysis.init_mode, io::number_or_missing(m.total_error_rmse_deg),
          io::number_or_missing(m.total_error_motion_rmse_deg),
          io::number_or_missing(m.total_error_late_rmse_deg),
-         io::number_or_missing(m.heading_error_rmse_deg),
-         io::number_or_missing(m.inclination_error_rmse_deg),
+         io::number_or_missing(m.heading_error_motion_rmse_deg),
+         io::number_or_missing(m.inclination_error_motion_rmse_deg),
          io::number_or_missing(m.yaw_error_rmse_deg), io::number_or_missing(m.pitch_error_rmse_deg),
          m.settling_time_s ? io::Cell(*m.settling_time_s) : io::Cell(),
          m.container_acceleration ? io::number_or_missing(m.container_acceleration->norm_rmse_mps2)
                                   : io::Cell(),
-         source});
+         source_text(s)});
   }
   return t;
+}
+
+std::vector<OptionGroup> option_groups(std::span<const EstimatorSeries> series) {
+  std::vector<OptionGroup> groups;
+  for (const EstimatorSeries& s : series) {
+    const std::string who = s.analysis.estimator + "/" + s.analysis.init_mode;
+    auto it = std::find_if(groups.begin(), groups.end(),
+                           [&](const OptionGroup& g) { return g.options == s.analysis.options; });
+    if (it == groups.end()) {
+      groups.push_back({{who}, s.analysis.options});
+    } else {
+      it->used_by.push_back(who);
+    }
+  }
+  return groups;
 }
 
 analysis::HardIronEstimate stored_hard_iron(std::span<const db::CalibrationRecord> calibrations) {

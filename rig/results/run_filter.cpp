@@ -1,7 +1,10 @@
 #include "rig/results/run_filter.hpp"
 
+#include <fmt/format.h>
+
 #include <cctype>
 #include <charconv>
+#include <chrono>
 #include <cmath>
 #include <stdexcept>
 
@@ -32,6 +35,28 @@ bool all_of(std::string_view text, std::string_view allowed) {
 
 constexpr std::string_view kHex = "0123456789abcdefABCDEF";
 
+// A date of the calendar (2026-02-31 is not one: February 2026 has 28 days) and a time of the
+// day, 00:00:00 to 23:59:59; `t` is already "YYYY-MM-DD" or "YYYY-MM-DDTHH:MM:SS" in digits.
+void check_calendar(std::string_view option, std::string_view text, const std::string& t) {
+  auto number = [&](std::size_t at, std::size_t n) { return std::stoi(t.substr(at, n)); };
+  auto fail = [&](const std::string& why) {
+    throw std::invalid_argument(std::string(option) + " '" + std::string(text) + "': " + why);
+  };
+  const int year = number(0, 4);
+  const int month = number(5, 2);
+  const int day = number(8, 2);
+  if (month < 1 || month > 12) fail("month " + std::to_string(month) + " is not 01 to 12");
+  const std::chrono::year_month ym{std::chrono::year{year},
+                                   std::chrono::month{static_cast<unsigned>(month)}};
+  const unsigned last = static_cast<unsigned>((ym / std::chrono::last).day());
+  if (day < 1 || static_cast<unsigned>(day) > last) {
+    fail(fmt::format("{:04d}-{:02d} has no day {:02d} (it has {} days)", year, month, day, last));
+  }
+  if (t.size() == 19 && (number(11, 2) > 23 || number(14, 2) > 59 || number(17, 2) > 59)) {
+    fail("time of day " + t.substr(11) + " is not 00:00:00 to 23:59:59");
+  }
+}
+
 // "YYYY-MM-DD" or "YYYY-MM-DDTHH:MM[:SS]" with an optional Z, normalised to the stored form's
 // prefix ("YYYY-MM-DD" or "YYYY-MM-DDTHH:MM:SS"), so plain text comparison with the stored
 // "YYYY-MM-DDTHH:MM:SS.mmmZ" orders correctly.
@@ -58,16 +83,12 @@ std::string normalise_time(std::string_view option, std::string_view text) {
       ok = t.size() == 19 && t[16] == ':' && digits(17, 2);
     }
   }
-  if (ok) {
-    const int month = std::stoi(t.substr(5, 2));
-    const int day = std::stoi(t.substr(8, 2));
-    ok = month >= 1 && month <= 12 && day >= 1 && day <= 31;
-  }
   if (!ok) {
     throw std::invalid_argument(std::string(option) + " '" + std::string(text) +
                                 "': expected an ISO 8601 UTC date or time, e.g. 2026-03-01 or "
                                 "2026-03-01T14:30Z");
   }
+  check_calendar(option, text, t);
   return t;
 }
 

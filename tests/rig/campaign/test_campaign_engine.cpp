@@ -3,10 +3,14 @@
 
 #include <algorithm>
 #include <map>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include <fmt/format.h>
 
 #include "db/metric_rows.hpp"
+#include "sequences/timeline.hpp"
 #include "tests/rig/campaign/campaign_test_support.hpp"
 
 namespace imurig::campaign {
@@ -176,6 +180,64 @@ phases = [{ kind = "rest", duration_s = 5 }, { kind = "rotate", rate_dps = 900, 
     EXPECT_NE(std::string(e.what()).find("900"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("engine_invalid.toml"), std::string::npos) << e.what();
   }
+}
+
+// The phase lines of `rig run` (ConsoleProgress): a revolutions phase has no duration of its
+// own in its motion segment, yet it prints (and counts down) the time its ramps and cruise take
+// at the table's acceleration, the same time the campaign's ETA (sequences/timeline.hpp) counts.
+struct PhaseEvents final : EngineSubscriber {
+  std::vector<double> durations_s;
+  void on_event(const EngineEvent& e) override {
+    if (e.kind == EngineEvent::Kind::kPhase)
+      durations_s.push_back(e.detail.value("duration_s", -1.0));
+  }
+};
+
+TEST(PhaseProgress, RevolutionPhasesPrintTheirDurationFromTheTableProfile) {
+  const std::string text = R"(format = 1
+name = "phase-lines"
+[defaults]
+record_length_s = 40
+rest_before_s = 10
+[[runs]]
+name = "a-90"
+rate_dps = 90
+revolutions = 2
+)";
+  const auto dir = std::filesystem::path(::testing::TempDir()) / "imurig_phase_progress";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  SimSessionConfig sim;
+  sim.storage_dir = dir / "sd";
+  db::Store store(dir / "rig.db");
+  SimSession session(sim);
+  EngineConfig config = session.engine_config();
+  config.analysis = testing::fast_analysis();
+  auto engine = session.make_engine(store, config);
+  std::ostringstream console;
+  ConsoleProgress progress(console, false);
+  PhaseEvents phases;
+  engine->subscribe(progress);
+  engine->subscribe(phases);
+  const seq::Campaign campaign = seq::parse_campaign_string(text, "phase-lines.toml");
+  const CampaignOutcome out = engine->run(campaign, text, "phase-lines.toml");
+  ASSERT_EQ(out.status, db::CampaignStatus::kComplete) << out.reason;
+
+  const seq::RunTiming timing = seq::build_run_timing(campaign, 0);
+  ASSERT_EQ(phases.durations_s.size(), timing.phases.size());
+  for (std::size_t i = 0; i < timing.phases.size(); ++i) {
+    EXPECT_EQ(phases.durations_s[i], timing.phases[i].duration_s()) << "phase " << i + 1;
+  }
+  // 2 revolutions at 90 °/s with ramps at 180 °/s²: 720° / 90 °/s + one ramp of 0.5 s.
+  const seq::PhaseTiming& turn = timing.phases.at(1);
+  EXPECT_EQ(turn.kind, seq::Phase::Kind::kRotateRevolutions);
+  EXPECT_NEAR(turn.duration_s(), 8.5, 1e-9);
+  const std::string line = "phase 2/" + std::to_string(timing.phases.size()) +
+                           " rotate 90 °/s × 2 rev (" + seq::format_duration(turn.duration_s()) +
+                           ")";
+  EXPECT_NE(console.str().find(line), std::string::npos) << console.str();
+  EXPECT_EQ(console.str().find("(0.0 s)"), std::string::npos) << console.str();
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

@@ -143,6 +143,12 @@ inline std::vector<std::string> page_links(const std::string& html) {
 inline ::testing::AssertionResult links_resolve(const fs::path& page) {
   const std::vector<std::string> links = page_links(read_bytes(page));
   for (const std::string& l : links) {
+    if (!l.empty() && l.front() == '#') {  // a section of the same page (the contents)
+      if (read_bytes(page).find("id=\"" + l.substr(1) + "\"") == std::string::npos) {
+        return ::testing::AssertionFailure() << page << ": no element with id '" << l << "'";
+      }
+      continue;
+    }
     if (l.empty() || l.find(':') != std::string::npos || l.front() == '/') {
       return ::testing::AssertionFailure() << page << ": link '" << l << "' is not relative";
     }

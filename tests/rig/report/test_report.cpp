@@ -13,6 +13,7 @@
 #include "db/store.hpp"
 #include "rig/report/campaign_report.hpp"
 #include "rig/report/html.hpp"
+#include "rig/report/json_fields.hpp"
 #include "rig/report/report_target.hpp"
 #include "rig/report/run_data.hpp"
 #include "rig/report/run_report.hpp"
@@ -40,6 +41,12 @@ class ReportTest : public ::testing::Test {
   fs::path dir_;
   std::unique_ptr<db::Store> store_;
 };
+
+std::size_t count_of(const std::string& s, const std::string& what) {
+  std::size_t n = 0;
+  for (std::size_t at = s.find(what); at != std::string::npos; at = s.find(what, at + 1)) ++n;
+  return n;
+}
 
 void expect_figures_valid(const ReportOutput& out, std::size_t min_figures) {
   ASSERT_EQ(out.files.size() % 4, 0u);
@@ -74,10 +81,13 @@ TEST_F(ReportTest, RunReportWithRecomputedEstimatesHasEveryFigure) {
   const ReportOutput out = write_run_report(*store_, run, dir_ / "out", ReportOptions{});
   ASSERT_TRUE(fs::is_regular_file(dir_ / "out" / "index.html"));
   EXPECT_EQ(out.index, dir_ / "out" / "index.html");
-  // 5 estimators × 2 modes: yaw, pitch, acc per mode (6) + bias per series (10) + mag circle.
-  expect_figures_valid(out, 17);
+  // 5 estimators × 2 modes: yaw and pitch whole and zoomed, error, acc per mode (12) + bias per
+  // series (10) + mag circle.
+  expect_figures_valid(out, 23);
+  EXPECT_TRUE(fs::is_regular_file(out.figure_script));  // one gnuplot run drew them all
   const std::string fig = "run-" + std::to_string(run.run_number);
-  for (const char* stem : {"yaw_paper", "pitch_aligned", "acc_paper", "mag_circle"}) {
+  for (const char* stem : {"yaw_paper", "yaw_paper_zoom", "pitch_aligned", "pitch_aligned_zoom",
+                           "error_paper", "acc_paper", "mag_circle"}) {
     for (const char* ext : {".png", ".svg", ".dat", ".gp"}) {
       EXPECT_TRUE(fs::is_regular_file(dir_ / "out" / fig / (std::string(stem) + ext)))
           << stem << ext;
@@ -90,7 +100,53 @@ TEST_F(ReportTest, RunReportWithRecomputedEstimatesHasEveryFigure) {
   EXPECT_NE(html.find("recomputed (metrics equal)"), std::string::npos);
   EXPECT_EQ(html.find("metrics differ"), std::string::npos);
   EXPECT_EQ(html.find("<script"), std::string::npos);
-  EXPECT_EQ(html.find("http"), std::string::npos);  // nothing from the network
+  EXPECT_EQ(html.find("http"), std::string::npos);       // nothing from the network
+  EXPECT_EQ(html.find("design.md"), std::string::npos);  // cites only the repository's docs/
+  EXPECT_NE(html.find("docs/estimators.md"), std::string::npos);
+  // A table of contents linking the numbered sections.
+  EXPECT_NE(html.find("<nav class=\"toc\">"), std::string::npos);
+  for (const char* id : {"s1-run", "s2-calibration", "s3-analysis-options", "s4-metrics"}) {
+    EXPECT_NE(html.find("href=\"#" + std::string(id) + "\""), std::string::npos) << id;
+    EXPECT_NE(html.find("id=\"" + std::string(id) + "\""), std::string::npos) << id;
+  }
+  // Calibrations and options as labelled fields with units, not JSON.
+  EXPECT_EQ(html.find("{&quot;"), std::string::npos);
+  for (const char* label :
+       {"<th>bias [rad/s]</th>", "<th>bias [°/s]</th>", "<th>offset [µT]</th>",
+        "<th>radius [µT]</th>", "<th>quality · window [s]</th>", "<th>init window [s]</th>",
+        "<th>motion threshold [°/s]</th>", "<th>hard iron · requested</th>"}) {
+    EXPECT_NE(html.find(label), std::string::npos) << label;
+  }
+}
+
+TEST(JsonFieldsTest, LabelsUnitsVectorsAndDegrees) {
+  const nlohmann::json j = {{"bias_rad_s", {0.01, -0.02, 0.0}},
+                            {"radius_uT", nullptr},
+                            {"applied", true},
+                            {"hard_iron", {{"offset_uT", {1.5, 2, 3}}}},
+                            {"overrides", nlohmann::json::array({{"eskf.acc_sigma", 0.1}})},
+                            {"reason", "short arc"}};
+  const std::vector<Field> f = json_fields(j);
+  ASSERT_EQ(f.size(), 7u);
+  EXPECT_EQ(f[0].label, "applied");  // nlohmann orders object keys
+  EXPECT_EQ(f[0].value, "yes");
+  EXPECT_EQ(f[1].label, "bias [rad/s]");
+  EXPECT_EQ(f[1].value, "0.01, -0.02, 0 (x, y, z)");
+  EXPECT_EQ(f[2].label, "bias [°/s]");
+  EXPECT_EQ(f[2].value, "0.572958, -1.14592, 0 (x, y, z)");
+  EXPECT_EQ(f[3].label, "hard iron · offset [µT]");
+  EXPECT_EQ(f[3].value, "1.5, 2, 3 (x, y, z)");
+  EXPECT_EQ(f[4].label, "overrides");
+  EXPECT_EQ(f[4].value, "eskf.acc_sigma = 0.1");
+  EXPECT_EQ(f[5].label, "radius [µT]");
+  EXPECT_EQ(f[5].value, "not computed");
+  EXPECT_EQ(f[6].value, "short arc");
+  EXPECT_EQ(label_and_unit("motion_threshold_dps"),
+            (std::pair<std::string, std::string>{"motion threshold", "°/s"}));
+  EXPECT_EQ(json_fields(nlohmann::json(3.5), "x").front().value, "3.5");
+  EXPECT_EQ(json_fields({{"seed", 8601875543100917166ULL}, {"message", ""}})[1].value,
+            "8601875543100917166");
+  EXPECT_EQ(json_fields({{"seed", 1}, {"message", ""}})[0].value, "–");
 }
 
 TEST_F(ReportTest, StoredEstimatesAreUsedAndPngCanBeShown) {
@@ -107,7 +163,7 @@ TEST_F(ReportTest, StoredEstimatesAreUsedAndPngCanBeShown) {
     EXPECT_EQ(s.estimates.size(), analysis::testing::turning_recording().truth.size());
   }
   const ReportOutput out = write_run_report(*store_, run, dir_ / "out", options);
-  expect_figures_valid(out, 7);  // yaw, pitch, acc, bias per mode + mag circle
+  expect_figures_valid(out, 15);  // yaw, pitch (whole, zoom), error, acc, bias per mode + mag
   const std::string html = testing::read_bytes(out.index);
   EXPECT_NE(html.find("/yaw_paper.png\""), std::string::npos);
   EXPECT_NE(html.find("<td>stored</td>"), std::string::npos);
@@ -215,20 +271,33 @@ revolutions = 4
   for (const fs::path& p : out.pages) {
     EXPECT_TRUE(links_resolve(p)) << p;
   }
-  expect_figures_valid(out, 2 + 2 * 11);
+  // Summary and whole-record RMSE per mode; per run page 2 × (yaw, pitch, zooms, error, acc,
+  // 2 bias) + mag circle. All of them drawn by one gnuplot run from one script.
+  expect_figures_valid(out, 4 + 2 * 17);
+  EXPECT_TRUE(valid_svg(dir / "campaign" / "summary_paper.svg", 200));
   EXPECT_TRUE(valid_svg(dir / "campaign" / "rmse_rate_paper.svg", 200));
+  EXPECT_EQ(out.figure_script, dir / "figures.gp");
+  const std::string batch = testing::read_bytes(out.figure_script);
+  EXPECT_EQ(count_of(batch, "\nload '"), 4u + 2u * 17u);
   const std::string html = testing::read_bytes(out.index);
   EXPECT_NE(html.find("two &lt;short&gt; &amp; rates"), std::string::npos);
   for (const db::RunRecord& r : store.runs_of_campaign(campaigns.front().id)) {
     EXPECT_NE(html.find("href=\"run-" + std::to_string(r.run_number) + ".html\""),
               std::string::npos);
   }
-  const std::vector<XyLine> lines =
-      rmse_against_rate(store, campaigns.front().id, "paper", options.estimators);
-  ASSERT_EQ(lines.size(), 2u);
-  for (const XyLine& l : lines) {
-    EXPECT_EQ(l.x, (std::vector<double>{90.0, 180.0})) << l.label;
-    for (double y : l.y) EXPECT_TRUE(std::isfinite(y) && y > 0.0) << l.label;
+  for (const SummaryMetric metric : {SummaryMetric::kMotionRmse, SummaryMetric::kTotalRmse}) {
+    const std::vector<RateSpread> lines =
+        metric_by_rate(store, campaigns.front().id, "paper", options.estimators, metric);
+    ASSERT_EQ(lines.size(), 2u);
+    for (const RateSpread& l : lines) {
+      EXPECT_EQ(l.rate_dps, (std::vector<double>{90.0, 180.0})) << l.label;
+      EXPECT_EQ(l.runs, (std::vector<int>{1, 1})) << l.label;
+      for (std::size_t i = 0; i < l.mean.size(); ++i) {
+        EXPECT_TRUE(std::isfinite(l.mean[i]) && l.mean[i] > 0.0) << l.label;
+        EXPECT_EQ(l.min[i], l.mean[i]);  // one run per rate: no spread
+        EXPECT_EQ(l.max[i], l.mean[i]);
+      }
+    }
   }
   fs::remove_all(dir);
 }

@@ -2,7 +2,9 @@
 // every filter, every output format, and filter values with quotes, ';' and '%' taken literally.
 #include <gtest/gtest.h>
 
+#include <optional>
 #include <sstream>
+#include <string>
 
 #include <nlohmann/json.hpp>
 
@@ -117,6 +119,36 @@ TEST_F(RunQueries, TimeRange) {
   EXPECT_THROW(runs(bad), std::invalid_argument);
   bad.since = "2026-13-01";
   EXPECT_THROW(runs(bad), std::invalid_argument);
+}
+
+TEST_F(RunQueries, DatesAreCalendarDatesAndTheErrorNamesTheOption) {
+  auto error_of = [&](std::optional<std::string> since, std::optional<std::string> until) {
+    RunFilter f;
+    f.since = std::move(since);
+    f.until = std::move(until);
+    try {
+      runs(f);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("(accepted)");
+  };
+  EXPECT_EQ(error_of("2026-02-31", std::nullopt),
+            "--since '2026-02-31': 2026-02 has no day 31 (it has 28 days)");
+  EXPECT_EQ(error_of(std::nullopt, "2026-04-31T10:00Z"),
+            "--until '2026-04-31T10:00Z': 2026-04 has no day 31 (it has 30 days)");
+  EXPECT_EQ(error_of("2025-02-29", std::nullopt),
+            "--since '2025-02-29': 2025-02 has no day 29 (it has 28 days)");
+  EXPECT_EQ(error_of("2026-03-00", std::nullopt),
+            "--since '2026-03-00': 2026-03 has no day 00 (it has 31 days)");
+  EXPECT_EQ(error_of("2026-03-01T24:00", std::nullopt),
+            "--since '2026-03-01T24:00': time of day 24:00:00 is not 00:00:00 to 23:59:59");
+  EXPECT_EQ(error_of("2026-03-01T12:60:00", std::nullopt),
+            "--since '2026-03-01T12:60:00': time of day 12:60:00 is not 00:00:00 to 23:59:59");
+  EXPECT_NE(error_of("2026-13-01", std::nullopt).find("month 13 is not 01 to 12"),
+            std::string::npos);
+  // Leap days and the last second of a day are dates and times.
+  EXPECT_EQ(error_of("2028-02-29", "2026-12-31T23:59:59Z"), "(accepted)");
 }
 
 TEST_F(RunQueries, EstimatorAndMetricThreshold) {
