@@ -1,5 +1,6 @@
 #include "rig/io/result_table.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <stdexcept>
@@ -9,12 +10,6 @@
 
 namespace imurig::io {
 namespace {
-
-std::string shortest(double v) {
-  char buf[32];
-  const auto result = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, result.ptr);
-}
 
 std::string text_cell(const Cell& cell, int precision) {
   if (std::holds_alternative<std::string>(cell)) return std::get<std::string>(cell);
@@ -26,16 +21,30 @@ std::string text_cell(const Cell& cell, int precision) {
   return "-";
 }
 
-std::string csv_cell(const Cell& cell) {
-  if (std::holds_alternative<double>(cell)) return shortest(std::get<double>(cell));
-  if (std::holds_alternative<std::int64_t>(cell))
-    return std::to_string(std::get<std::int64_t>(cell));
-  if (!std::holds_alternative<std::string>(cell)) return "";
+// Appends one CSV field to `out` (no temporary strings: a listing of thousands of rows is
+// written from one buffer).
+void append_csv_cell(std::string& out, const Cell& cell) {
+  char buf[32];
+  if (std::holds_alternative<double>(cell)) {
+    out.append(buf, std::to_chars(buf, buf + sizeof buf, std::get<double>(cell)).ptr);
+    return;
+  }
+  if (std::holds_alternative<std::int64_t>(cell)) {
+    out.append(buf, std::to_chars(buf, buf + sizeof buf, std::get<std::int64_t>(cell)).ptr);
+    return;
+  }
+  if (!std::holds_alternative<std::string>(cell)) return;
   const std::string& s = std::get<std::string>(cell);
-  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
-  std::string quoted = "\"";
-  for (char c : s) quoted += (c == '"') ? std::string("\"\"") : std::string(1, c);
-  return quoted + "\"";
+  if (s.find_first_of(",\"\n\r") == std::string::npos) {
+    out += s;
+    return;
+  }
+  out += '"';
+  for (char c : s) {
+    if (c == '"') out += '"';
+    out += c;
+  }
+  out += '"';
 }
 
 bool right_aligned(const Cell& cell) {
@@ -125,12 +134,23 @@ void ResultTable::write_table(std::ostream& out) const {
 }
 
 void ResultTable::write_csv(std::ostream& out) const {
-  for (std::size_t c = 0; c < columns_.size(); ++c) out << (c ? "," : "") << columns_[c].name;
-  out << '\n';
-  for (const auto& row : rows_) {
-    for (std::size_t c = 0; c < row.size(); ++c) out << (c ? "," : "") << csv_cell(row[c]);
-    out << '\n';
+  // One buffer and one write: per-field stream insertions cost as much as the query behind a
+  // listing of thousands of rows (docs/results.md, Scale).
+  std::string text;
+  text.reserve(64 * (rows_.size() + 1) * std::max<std::size_t>(1, columns_.size()) / 4);
+  for (std::size_t c = 0; c < columns_.size(); ++c) {
+    if (c) text += ',';
+    text += columns_[c].name;
   }
+  text += '\n';
+  for (const auto& row : rows_) {
+    for (std::size_t c = 0; c < row.size(); ++c) {
+      if (c) text += ',';
+      append_csv_cell(text, row[c]);
+    }
+    text += '\n';
+  }
+  out.write(text.data(), static_cast<std::streamsize>(text.size()));
 }
 
 nlohmann::ordered_json ResultTable::row_object(const std::vector<Cell>& row) const {

@@ -1,6 +1,12 @@
 #include "rig/module/recording_decoder.hpp"
 
+#include <sys/mman.h>
+#include <unistd.h>
+
 #include <fmt/format.h>
+
+#include <cstdint>
+#include <vector>
 
 #include "firmware-protocol/sensor_config.hpp"
 
@@ -14,6 +20,30 @@ constexpr std::int64_t kNsPerUs = 1000;
 Vec3 to_vec(const Triad& t, double (fw::SiScale::*convert)(std::int16_t) const,
             const fw::SiScale& s) {
   return Vec3((s.*convert)(t[0]), (s.*convert)(t[1]), (s.*convert)(t[2]));
+}
+
+// Fresh memory is mapped page by page as the decoder first writes it, one page fault per 4 KiB;
+// on a virtual machine every fault leaves the guest, and on the build machine (a Firecracker VM)
+// a 10-minute recording's ~4.7 MB of samples cost more in faults than the decoding itself
+// (tests/bench/bench_protocol.cpp). One madvise(MADV_POPULATE_WRITE) (Linux 5.14) maps the
+// reserved range at once; where the kernel lacks it the call fails and the pages fault in as
+// before. Small vectors are left alone: the call would cost more than it saves.
+template <typename T>
+void populate_reserved(std::vector<T>& v) {
+#ifdef MADV_POPULATE_WRITE
+  constexpr std::size_t kMinBytes = 256 * 1024;
+  const std::size_t bytes = (v.capacity() - v.size()) * sizeof(T);
+  if (bytes < kMinBytes) return;
+  static const std::size_t page = static_cast<std::size_t>(::sysconf(_SC_PAGESIZE));
+  const auto first = reinterpret_cast<std::uintptr_t>(v.data() + v.size());
+  const std::uintptr_t begin = (first + page - 1) / page * page;
+  const std::uintptr_t end = (first + bytes) / page * page;
+  if (end > begin) {
+    (void)::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_POPULATE_WRITE);
+  }
+#else
+  (void)v;
+#endif
 }
 
 class Collector final : public RecordVisitor {
@@ -33,6 +63,9 @@ class Collector final : public RecordVisitor {
                            static_cast<double>(header.config.mag_period_us);
       out_.imu.mag.reserve(static_cast<std::size_t>(static_cast<double>(imu_max) * ratio) + 16);
     }
+    populate_reserved(out_.imu.gyr);
+    populate_reserved(out_.imu.acc);
+    populate_reserved(out_.imu.mag);
   }
   void on_imu(const ImuRecord& r, std::int64_t t_us) override {
     const std::int64_t t_ns = t_us * kNsPerUs;

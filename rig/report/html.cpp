@@ -21,8 +21,8 @@ h1{font-size:1.6em;margin:.3em 0 .2em}
 h2{font-size:1.3em;border-bottom:2px solid #2b6cb0;padding-bottom:.15em;margin-top:1.8em}
 h3{font-size:1.08em;margin:1.3em 0 .4em;color:#2b4a6b}
 a{color:#2b6cb0}
-table{border-collapse:collapse;margin:.5em 0 1em;font-size:.86em;max-width:100%}
-th,td{border:1px solid #cfd6de;padding:.25em .55em;text-align:right;overflow-wrap:break-word}
+table{border-collapse:collapse;margin:.5em 0 1em;font-size:.84em}
+th,td{border:1px solid #cfd6de;padding:.25em .5em;text-align:right}
 th{background:#edf2f7;font-weight:600}
 tbody tr:nth-child(even) td{background:#f7f9fb}
 td:first-child,th:first-child{text-align:left}

@@ -3,6 +3,8 @@
 // recording (must be ≥ 100 MB/s; Google Benchmark prints bytes_per_second).
 #include <benchmark/benchmark.h>
 
+#include <sys/mman.h>
+
 #include <cstdint>
 #include <random>
 #include <vector>
@@ -113,7 +115,8 @@ void BM_DecodeRecording10min(benchmark::State& state) {
 BENCHMARK(BM_DecodeRecording10min)->Unit(benchmark::kMillisecond);
 
 /// The same decode into reused vectors: the decoder's own cost, without the kernel's page faults
-/// on fresh output memory (~4.7 MB of samples per 1.5 MB file).
+/// on fresh output memory (~4.7 MB of samples per 1.5 MB file). A caller decoding many files
+/// (batch re-analysis) keeps one DecodedRecording and decodes into it.
 void BM_DecodeRecording10minReusingStorage(benchmark::State& state) {
   const auto& file = ten_minute_recording();
   imurig::module::DecodedRecording d;
@@ -125,6 +128,33 @@ void BM_DecodeRecording10minReusingStorage(benchmark::State& state) {
   state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations() * file.size()));
 }
 BENCHMARK(BM_DecodeRecording10minReusingStorage)->Unit(benchmark::kMillisecond);
+
+/// What fresh memory costs on this machine, without any decoding: first writes to 5 MiB of
+/// new anonymous memory, one byte per 4 KiB page (each a page fault), or mapped beforehand by
+/// one madvise(MADV_POPULATE_WRITE) (populate:1), the call decode_recording makes for its
+/// reserved sample vectors. On a virtual machine a fault exits to the hypervisor; the difference
+/// between the two is the part of BM_DecodeRecording10min that the kernel bounds.
+void BM_FreshMemoryFirstTouch(benchmark::State& state) {
+  const std::size_t bytes = 5u << 20;
+  const bool populate = state.range(0) != 0;
+  for (auto _ : state) {
+    void* p = ::mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    if (p == MAP_FAILED) {
+      state.SkipWithError("mmap failed");
+      break;
+    }
+    auto* bytes_at = static_cast<volatile char*>(p);
+    if (populate) (void)::madvise(p, bytes, MADV_POPULATE_WRITE);
+    for (std::size_t i = 0; i < bytes; i += 4096) bytes_at[i] = 1;
+    ::munmap(p, bytes);
+  }
+  state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations() * bytes));
+}
+BENCHMARK(BM_FreshMemoryFirstTouch)
+    ->ArgName("populate")
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond);
 
 void BM_FrameDecodeFullBlocks(benchmark::State& state) {
   const auto& file = ten_minute_recording();
