@@ -56,7 +56,8 @@ void expect_figures_valid(const ReportOutput& out, std::size_t min_figures) {
     if (f.extension() == ".png") {
       EXPECT_TRUE(valid_png(f));
     } else if (f.extension() == ".svg") {
-      EXPECT_TRUE(valid_svg(f));
+      // A campaign figure of a few rates draws a few short paths; a run figure long lines.
+      EXPECT_TRUE(valid_svg(f, f.parent_path().filename() == "campaign" ? 200 : 2000));
     } else {
       EXPECT_GT(fs::file_size(f), 100u) << f;  // .dat and .gp
     }
@@ -279,6 +280,9 @@ revolutions = 4
   EXPECT_EQ(out.figure_script, dir / "figures.gp");
   const std::string batch = testing::read_bytes(out.figure_script);
   EXPECT_EQ(count_of(batch, "\nload '"), 4u + 2u * 17u);
+  const std::string summary = testing::read_bytes(out.index);
+  EXPECT_NE(summary.find("Summary: error against rate"), std::string::npos);
+  EXPECT_NE(summary.find("<img src=\"campaign/summary_paper.svg\""), std::string::npos);
   const std::string html = testing::read_bytes(out.index);
   EXPECT_NE(html.find("two &lt;short&gt; &amp; rates"), std::string::npos);
   for (const db::RunRecord& r : store.runs_of_campaign(campaigns.front().id)) {
