@@ -1,6 +1,6 @@
 // Protocol benchmarks (issue 4): wire efficiency of a download in full read-block responses
 // (payload bytes / bytes on the wire, must be ≥ 97 %), and host-side decoding of a 10-minute
-// recording (must be ≥ 100 MB/s; Google Benchmark prints bytes_per_second).
+// recording (must be ≥ 100 MB/s into fresh memory; Google Benchmark prints bytes_per_second).
 #include <benchmark/benchmark.h>
 
 #include <sys/mman.h>
@@ -129,6 +129,13 @@ void BM_DecodeRecording10minReusingStorage(benchmark::State& state) {
 }
 BENCHMARK(BM_DecodeRecording10minReusingStorage)->Unit(benchmark::kMillisecond);
 
+/// Measured on the shared 2-core machine at load average 10 (bytes_per_second from CPU time):
+/// BM_DecodeRecording10min 119–133 MB/s, 93 MB/s with the populate call disabled (LD_PRELOAD of
+/// a madvise that refuses MADV_POPULATE_WRITE, as an older kernel would); reusing storage
+/// 490–507 MB/s; BM_FreshMemoryFirstTouch 365–386 MB/s page by page, 653 MB/s populated. The
+/// decoder itself runs at ~500 MB/s: into fresh memory the faults bound it, and a caller that
+/// decodes many files reuses one DecodedRecording.
+///
 /// What fresh memory costs on this machine, without any decoding: first writes to 5 MiB of
 /// new anonymous memory, one byte per 4 KiB page (each a page fault), or mapped beforehand by
 /// one madvise(MADV_POPULATE_WRITE) (populate:1), the call decode_recording makes for its
