@@ -48,13 +48,17 @@ std::vector<RateSpread> metric_by_rate(db::Store& store, db::CampaignId campaign
   std::map<std::string, std::map<double, std::vector<double>>> values;
   for (const db::RunRecord& r : latest_attempts(store.runs_of_campaign(campaign))) {
     if (r.kind != db::RunKind::kRotation) continue;
+    // In the order stored (the registry's, as on the run pages, so an estimator keeps its
+    // colour); the newest analysis of each (load_analyses is oldest first: the last one stays).
+    std::vector<std::string> names;
     std::map<std::string, db::AnalysisRecord> newest;
     for (db::AnalysisRecord& a : store.load_analyses(r.id)) {
       if (a.init_mode != init_mode || !selected_by(estimators, a.estimator)) continue;
-      newest[a.estimator] = std::move(a);  // oldest first: the last one stays
+      if (!newest.count(a.estimator)) names.push_back(a.estimator);
+      newest[a.estimator] = std::move(a);
     }
-    for (const auto& [name, a] : newest) {
-      const est::RunMetrics m = db::run_metrics_from_rows(a.metrics);
+    for (const std::string& name : names) {
+      const est::RunMetrics m = db::run_metrics_from_rows(newest[name].metrics);
       const double v = metric == SummaryMetric::kMotionRmse ? m.total_error_motion_rmse_deg
                                                             : m.total_error_rmse_deg;
       if (!std::isfinite(v)) continue;
