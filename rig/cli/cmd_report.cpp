@@ -17,6 +17,7 @@
 #include "rig/cli/commands.hpp"
 #include "rig/cli/option_checks.hpp"
 #include "rig/cli/query_options.hpp"
+#include "rig/common/log.hpp"
 #include "rig/io/owned_dir.hpp"
 #include "rig/report/campaign_report.hpp"
 #include "rig/report/report_target.hpp"
@@ -79,9 +80,20 @@ void add_report_command(CLI::App& app) {
   cmd->add_option("--out", options->out,
                   "Output directory (index.html and figures): new, empty, or an earlier report's")
       ->required();
-  cmd->add_option("--format", options->format, "Image format the page shows (both are written)")
+  cmd->add_option("--image-format", options->format,
+                  "Image format the page shows (both are written)")
       ->check(CLI::IsMember({"png", "svg"}))
       ->capture_default_str();
+  // The old name: --format means table|csv|json|jsonl everywhere else (docs/cli.md).
+  cmd->add_option_function<std::string>(
+         "--format",
+         [options](const std::string& value) {
+           log::warn("rig report --format is deprecated: use --image-format {}", value);
+           options->format = value;
+         },
+         "Deprecated name of --image-format")
+      ->check(CLI::IsMember({"png", "svg"}))
+      ->group("");
   cmd->add_option("--estimators", options->estimators,
                   "Only these estimators (comma-separated or repeated; default: every one)")
       ->delimiter(',');
