@@ -15,11 +15,13 @@
 #include "rig/analysis/stored_run.hpp"
 #include "rig/cli/commands.hpp"
 #include "rig/cli/query_options.hpp"
+#include "rig/common/log.hpp"
 #include "rig/exchange/campaign_export.hpp"
 #include "rig/exchange/export_files.hpp"
 #include "rig/exchange/noise_export.hpp"
 #include "rig/exchange/run_export.hpp"
 #include "rig/io/noise_model_io.hpp"
+#include "rig/io/owned_dir.hpp"
 
 namespace imurig::cli {
 namespace {
@@ -69,12 +71,22 @@ void run_export_campaign(const ExportOptions& o) {
 
 void run_export_noise(const ExportOptions& o) {
   require_db(o.db);
-  if (o.kalibr.empty() && o.json.empty()) {
-    throw std::invalid_argument("export noise: give --kalibr FILE and/or --json FILE");
+  if (o.kalibr.empty() && o.json.empty() && o.out.empty()) {
+    throw std::invalid_argument(
+        "export noise: give --out DIR (imu.yaml and noise.json), --kalibr FILE or --noise-json "
+        "FILE");
   }
   db::Store store = open_results_database(o.db);  // read-only
   const db::RunRecord run = analysis::resolve_run(store, o.target);
   const est::NoiseModel model = exchange::stored_noise_model(store, run);
+  if (!o.out.empty()) {
+    // The same two files, with the same names, as `rig allan --out`.
+    io::claim_output_dir(o.out, "--out");
+    const std::filesystem::path dir(o.out);
+    io::write_kalibr_yaml((dir / "imu.yaml").string(), model, o.rostopic);
+    io::write_noise_json((dir / "noise.json").string(), model);
+    std::cout << analysis::describe_run(run) << ": imu.yaml and noise.json in " << o.out << "\n";
+  }
   if (!o.kalibr.empty()) {
     io::write_kalibr_yaml(o.kalibr, model, o.rostopic);
     std::cout << analysis::describe_run(run) << ": Kalibr noise YAML " << o.kalibr << "\n";
@@ -120,7 +132,17 @@ void add_export_command(CLI::App& app) {
       ->required();
   n->add_option("--db", noise->db, "Results database")->capture_default_str();
   n->add_option("--kalibr", noise->kalibr, "Kalibr IMU noise YAML to write");
-  n->add_option("--json", noise->json, "Project noise-model JSON to write");
+  n->add_option("--out", noise->out, "Directory for imu.yaml (Kalibr) and noise.json");
+  n->add_option("--noise-json", noise->json, "Project noise-model JSON to write");
+  // The old name of --noise-json: --json is a format flag elsewhere (docs/cli.md).
+  n->add_option_function<std::string>(
+       "--json",
+       [noise](const std::string& file) {
+         log::warn("export noise --json is deprecated: use --noise-json {}", file);
+         noise->json = file;
+       },
+       "Deprecated name of --noise-json")
+      ->group("");
   n->add_option("--rostopic", noise->rostopic, "rostopic written into the Kalibr YAML")
       ->capture_default_str();
   n->callback([noise] { run_export_noise(*noise); });

@@ -97,10 +97,16 @@ TEST(CliExchange, ExportImportAnalyzeReproducesTheMetrics) {
   ASSERT_EQ(run_rig("analyze 2 --db " + db.string()).exit_code, 0);
   const RigResult noise =
       run_rig("export noise 2 --db " + db.string() + " --kalibr " + (dir / "imu.yaml").string() +
-              " --json " + (dir / "n.json").string());
+              " --noise-json " + (dir / "n.json").string());
   ASSERT_EQ(noise.exit_code, 0) << noise.output;
   EXPECT_NE(slurp(dir / "imu.yaml").find("gyroscope_noise_density"), std::string::npos);
   EXPECT_NE(slurp(dir / "n.json").find("imurig-noise-model"), std::string::npos);
+  // --out names a directory for both files, as `rig allan --out` does.
+  const RigResult to_dir =
+      run_rig("export noise 2 --db " + db.string() + " --out " + (dir / "noise").string());
+  ASSERT_EQ(to_dir.exit_code, 0) << to_dir.output;
+  EXPECT_EQ(slurp(dir / "noise" / "noise.json"), slurp(dir / "n.json"));
+  EXPECT_EQ(slurp(dir / "noise" / "imu.yaml"), slurp(dir / "imu.yaml"));
   const RigResult no_model =
       run_rig("export noise 1 --db " + db.string() + " --kalibr " + (dir / "x.yaml").string());
   EXPECT_NE(no_model.exit_code, 0);
