@@ -20,6 +20,7 @@
 #include "rig/cli/option_checks.hpp"
 #include "rig/devices/turntable/turntable_config.hpp"
 #include "rig/devices/turntable/zaber_driver.hpp"
+#include "rig/io/json_output.hpp"
 #include "rig/sim/zaber_stage_sim.hpp"
 #include "rig/transport/connection_string.hpp"
 #include "rig/transport/memory_pipe.hpp"
@@ -49,6 +50,7 @@ struct TableOptions {
   std::optional<double> duration_s;
   double poll_hz = 50.0;
   double time_scale = 1.0;
+  std::string format = "table";
 };
 
 enum class Action { kIdentify, kHome, kRate, kTurn, kStop, kEstop, kPos, kWarnings, kClear };
@@ -125,6 +127,15 @@ std::string reading_text(const rig::PositionReading& r) {
                      r.busy ? "BUSY" : "IDLE", r.top_warning);
 }
 
+nlohmann::ordered_json reading_json(const rig::PositionReading& r) {
+  return {{"degrees", r.degrees},
+          {"microsteps", r.microsteps},
+          {"t_s", rig::seconds_since_start(r.t_host)},
+          {"uncertainty_ms", std::chrono::duration<double, std::milli>(r.uncertainty).count()},
+          {"busy", r.busy},
+          {"warning", r.top_warning}};
+}
+
 template <typename T>
 T value_or_throw(rig::Result<T> r) {
   if (!r) throw std::runtime_error(r.error().message);
@@ -144,9 +155,27 @@ void run_action(rig::EventLoop& loop, ZaberDriver& driver, const TableOptions& o
       (action == Action::kRate || action == Action::kTurn || action == Action::kHome)) {
     value_or_throw(driver.set_acceleration(*o.accel_dps2));
   }
+  const auto emit = [&o](const nlohmann::ordered_json& record) {
+    io::write_json_result(std::cout, record, io::parse_output_format(o.format));
+  };
   switch (action) {
     case Action::kIdentify: {
       const auto limits = value_or_throw(driver.limits());
+      if (o.format != "table") {
+        emit({{"port", id.port},
+              {"device", id.device},
+              {"axis", id.axis},
+              {"device_id", id.device_id},
+              {"serial", id.serial},
+              {"firmware", id.firmware},
+              {"degrees_per_microstep", id.degrees_per_microstep},
+              {"microsteps_per_revolution", id.microsteps_per_revolution},
+              {"max_rate_dps", limits.max_rate_dps},
+              {"accel_dps2", limits.accel_dps2},
+              {"homed", id.homed},
+              {"warnings", id.warnings.summary()}});
+        return;
+      }
       std::cout << "port           " << id.port << "\n"
                 << "device, axis   " << id.device << ", " << id.axis << "\n"
                 << "device id      " << id.device_id << "\n"
@@ -162,10 +191,18 @@ void run_action(rig::EventLoop& loop, ZaberDriver& driver, const TableOptions& o
     }
     case Action::kHome:
       value_or_throw(driver.home(wait));
+      if (o.format != "table") {
+        emit({{"action", "home"}, {"position", reading_json(value_or_throw(driver.position()))}});
+        return;
+      }
       std::cout << "homed: " << reading_text(value_or_throw(driver.position())) << "\n";
       return;
     case Action::kRate: {
       value_or_throw(driver.move_velocity(o.rate_dps));
+      if (!o.duration_s && o.format != "table") {
+        emit({{"action", "rate"}, {"rate_dps", o.rate_dps}, {"until", "rig table stop"}});
+        return;
+      }
       if (!o.duration_s) {
         std::cout << fmt::format("moving at {:.3f} °/s until `rig table stop`", o.rate_dps)
                   << (simulated ? " (the simulated stage ends with this process)" : "") << "\n";
@@ -183,6 +220,14 @@ void run_action(rig::EventLoop& loop, ZaberDriver& driver, const TableOptions& o
       }
       value_or_throw(driver.stop());
       const auto end = value_or_throw(driver.wait_until_idle(wait));
+      if (o.format != "table") {
+        emit({{"action", "rate"},
+              {"rate_dps", o.rate_dps},
+              {"duration_s", *o.duration_s},
+              {"read_backs", samples},
+              {"stopped_at", reading_json(end)}});
+        return;
+      }
       std::cout << fmt::format("ran {:.3f} s at {:.3f} °/s ({} read-backs), stopped at ",
                                *o.duration_s, o.rate_dps, samples)
                 << reading_text(end) << "\n";
@@ -195,6 +240,17 @@ void run_action(rig::EventLoop& loop, ZaberDriver& driver, const TableOptions& o
       wait.on_sample = [&](const rig::PositionReading&) { ++samples; };
       const auto end = value_or_throw(driver.wait_until_idle(wait));
       const auto target = driver.target_microsteps();
+      if (o.format != "table") {
+        emit({{"action", "turn"},
+              {"revolutions", o.revolutions},
+              {"rate_dps", o.rate_dps},
+              {"from", reading_json(start)},
+              {"to", reading_json(end)},
+              {"microsteps_moved", end.microsteps - start.microsteps},
+              {"on_target", target && *target == end.microsteps},
+              {"read_backs", samples}});
+        return;
+      }
       std::cout << "from " << reading_text(start) << "\n"
                 << "to   " << reading_text(end) << "\n"
                 << fmt::format(
@@ -207,24 +263,46 @@ void run_action(rig::EventLoop& loop, ZaberDriver& driver, const TableOptions& o
     }
     case Action::kStop:
       value_or_throw(driver.stop());
+      if (o.format != "table") {
+        emit({{"action", "stop"}});
+        return;
+      }
       std::cout << "stopping (decelerating)\n";
       return;
     case Action::kEstop:
       value_or_throw(driver.emergency_stop());
+      if (o.format != "table") {
+        emit({{"action", "estop"}});
+        return;
+      }
       std::cout << "emergency stop\n";
       return;
-    case Action::kPos:
-      std::cout << reading_text(value_or_throw(driver.position())) << "\n";
+    case Action::kPos: {
+      const auto reading = value_or_throw(driver.position());
+      if (o.format != "table") {
+        emit(reading_json(reading));
+        return;
+      }
+      std::cout << reading_text(reading) << "\n";
       return;
+    }
     case Action::kWarnings: {
       const auto st = value_or_throw(driver.status());
+      if (o.format != "table") {
+        emit({{"busy", st.busy}, {"warnings", st.warnings.summary()}});
+        return;
+      }
       std::cout << (st.busy ? "BUSY" : "IDLE") << ", warnings: " << st.warnings.summary() << "\n";
       return;
     }
     case Action::kClear: {
       const auto r = driver.clear_warnings();
       const auto st = value_or_throw(driver.status());
-      std::cout << "after clearing: " << st.warnings.summary() << "\n";
+      if (o.format != "table") {
+        emit({{"action", "clear"}, {"warnings_after", st.warnings.summary()}});
+      } else {
+        std::cout << "after clearing: " << st.warnings.summary() << "\n";
+      }
       value_or_throw(r);
       return;
     }
@@ -318,6 +396,7 @@ void add_table_command(CLI::App& app) {
   cmd->add_option("--attempts", o->attempts, "Sends of an idempotent request")
       ->check(count_in(1, 100))
       ->capture_default_str();
+  add_format_option(cmd, o->format);
   cmd->add_flag("--no-checksums", o->no_checksums, "Do not use :CC checksums (not recommended)");
   cmd->add_option("--accel", o->accel_dps2, "Set this acceleration (°/s²) before moving")
       ->check(finite_in(1e-3, 1e5));

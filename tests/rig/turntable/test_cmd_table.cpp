@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -39,6 +40,24 @@ TEST(CmdTable, IdentifiesTheSimulatedStage) {
   EXPECT_NE(r.output.find("1536000 microsteps/turn"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("max rate       360.000 °/s"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("WR (no reference position"), std::string::npos) << r.output;
+}
+
+TEST(CmdTable, PrintsRecordsInEveryOutputFormat) {
+  // stdout only: the records must parse as they are.
+  const CliRun json = rig_table("--port sim: --format json identify 2>/dev/null");
+  ASSERT_EQ(json.exit_code, 0) << json.output;
+  EXPECT_NE(json.output.find("\"device_id\": \"60001\""), std::string::npos) << json.output;
+  EXPECT_NE(json.output.find("\"microsteps_per_revolution\": 1536000"), std::string::npos)
+      << json.output;
+  const CliRun turn = rig_table("--port sim: --format jsonl turn 1 --rate 90 2>/dev/null");
+  ASSERT_EQ(turn.exit_code, 0) << turn.output;
+  EXPECT_EQ(std::count(turn.output.begin(), turn.output.end(), '\n'), 1) << turn.output;
+  EXPECT_NE(turn.output.find("\"on_target\":true"), std::string::npos) << turn.output;
+  const CliRun csv = rig_table("--port sim: --format csv pos 2>/dev/null");
+  ASSERT_EQ(csv.exit_code, 0) << csv.output;
+  EXPECT_EQ(csv.output.substr(0, csv.output.find('\n')),
+            "degrees,microsteps,t_s,uncertainty_ms,busy,warning")
+      << csv.output;
 }
 
 TEST(CmdTable, TurnsExactRevolutionsAndHomes) {
