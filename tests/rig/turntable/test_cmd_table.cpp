@@ -43,17 +43,17 @@ TEST(CmdTable, IdentifiesTheSimulatedStage) {
 }
 
 TEST(CmdTable, PrintsRecordsInEveryOutputFormat) {
-  // stdout only: the records must parse as they are.
-  const CliRun json = rig_table("--port sim: --format json identify 2>/dev/null");
+  // The simulated stage prints nothing on stderr, so the output is the records alone.
+  const CliRun json = rig_table("--port sim: --format json identify");
   ASSERT_EQ(json.exit_code, 0) << json.output;
   EXPECT_NE(json.output.find("\"device_id\": \"60001\""), std::string::npos) << json.output;
   EXPECT_NE(json.output.find("\"microsteps_per_revolution\": 1536000"), std::string::npos)
       << json.output;
-  const CliRun turn = rig_table("--port sim: --format jsonl turn 1 --rate 90 2>/dev/null");
+  const CliRun turn = rig_table("--port sim: --format jsonl turn 1 --rate 90");
   ASSERT_EQ(turn.exit_code, 0) << turn.output;
   EXPECT_EQ(std::count(turn.output.begin(), turn.output.end(), '\n'), 1) << turn.output;
   EXPECT_NE(turn.output.find("\"on_target\":true"), std::string::npos) << turn.output;
-  const CliRun csv = rig_table("--port sim: --format csv pos 2>/dev/null");
+  const CliRun csv = rig_table("--port sim: --format csv pos");
   ASSERT_EQ(csv.exit_code, 0) << csv.output;
   EXPECT_EQ(csv.output.substr(0, csv.output.find('\n')),
             "degrees,microsteps,t_s,uncertainty_ms,busy,warning")
