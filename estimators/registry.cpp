@@ -10,12 +10,13 @@
 #include "estimators/eskf_lever.hpp"
 #include "estimators/mahony.hpp"
 #include "estimators/param_binder.hpp"
+#include "estimators/rcf.hpp"
 
 namespace imurig::est {
 namespace {
 
-constexpr std::array<std::string_view, 5> kNames = {"dcf", "pcf", "eskf", "eskf-adaptive",
-                                                    "eskf-lever"};
+constexpr std::array<std::string_view, 6> kNames = {"dcf",           "pcf",        "eskf",
+                                                    "eskf-adaptive", "eskf-lever", "rcf"};
 
 // Applies the overrides that concern `name`: plain keys, or "name.key".
 void apply_overrides(std::string_view name, const ParamOverrides& overrides, ParamBinder& binder) {
@@ -46,6 +47,9 @@ void set_reference_field(MahonyParams& p, const Vec3& b0) {
 void set_reference_field(EskfBaseParams& p, const Vec3& b0) {
   p.b0 = b0;
 }
+void set_reference_field(RcfParams& p, const Vec3& b0) {
+  p.b0_world_uT = b0;
+}
 
 // Builds the Params of one estimator type (defaults, reference field, overrides) and hands them
 // with their binder to `use`.
@@ -65,6 +69,7 @@ auto dispatch(std::string_view name, const EstimatorSetup& setup, Use use) {
   if (name == "eskf") return with_params<EskfParams>(name, setup, use);
   if (name == "eskf-adaptive") return with_params<EskfAdaptiveParams>(name, setup, use);
   if (name == "eskf-lever") return with_params<EskfLeverParams>(name, setup, use);
+  if (name == "rcf") return with_params<RcfParams>(name, setup, use);
   std::string known;
   for (std::string_view n : kNames) known += (known.empty() ? "" : ", ") + std::string(n);
   throw std::invalid_argument("unknown estimator '" + std::string(name) + "' (known: " + known +
@@ -94,8 +99,10 @@ std::unique_ptr<AttitudeEstimator> make_estimator(std::string_view name,
             return std::make_unique<Eskf>(params);
           } else if constexpr (std::is_same_v<P, EskfAdaptiveParams>) {
             return std::make_unique<EskfAdaptive>(params);
-          } else {
+          } else if constexpr (std::is_same_v<P, EskfLeverParams>) {
             return std::make_unique<EskfLever>(params);
+          } else {
+            return std::make_unique<Rcf>(params);
           }
         } catch (const std::invalid_argument& e) {
           throw std::invalid_argument(std::string(name) + ": " + e.what());

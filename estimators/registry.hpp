@@ -14,7 +14,7 @@
 
 namespace imurig::est {
 
-/// "dcf", "pcf", "eskf", "eskf-adaptive", "eskf-lever", in the order results are printed.
+/// "dcf", "pcf", "eskf", "eskf-adaptive", "eskf-lever", "rcf", in the order results are printed.
 std::span<const std::string_view> estimator_names();
 
 /// True when `name` is one of estimator_names().

@@ -22,3 +22,7 @@ imurig_test_suite(test_sequences sequences imurig_sequences imurig_rig)
 imurig_test_suite(test_db db imurig_db imurig_rig)
 imurig_test_suite(test_firmware_protocol firmware-protocol imurig_firmware_protocol imurig_rig)
 imurig_test_suite(test_robustness robustness imurig_rig)
+
+# Filter development driver on recordings with truth (tests/tools/broad_eval.cpp): not a test.
+add_executable(broad_eval tools/broad_eval.cpp)
+target_link_libraries(broad_eval PRIVATE imurig_estimators imurig_warnings)
