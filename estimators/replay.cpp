@@ -132,9 +132,15 @@ bool ReplayCursor::next(EstimateSample& out) noexcept {
 
   // 2. The gyro sample: propagate up to it with the previous rate, then hold the new one (an
   //    implausible one is not held: the previous rate stays).
+  //    With kIntervalEndingAtSample a plausible sample is held first, so it covers the step that
+  //    ends at its own timestamp.
   const TriadSample& gyr = recording_.gyr[gyr_index_++];
+  const bool plausible = plausible_gyr(gyr.v);
+  if (plausible && have_gyr_ && options_.gyro_timing == GyroTiming::kIntervalEndingAtSample) {
+    held_gyr_ = gyr.v;
+  }
   advance_to(gyr.t_ns);
-  if (plausible_gyr(gyr.v)) {
+  if (plausible) {
     held_gyr_ = gyr.v;
     have_gyr_ = true;
   } else {

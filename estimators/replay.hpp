@@ -50,12 +50,26 @@ struct EstimateSample {
   std::uint32_t flags = 0;        // OR of Diagnostics::last_flags since the previous output
 };
 
+/// What a gyro sample stands for (the file comment's zero-order hold is kHoldFromSample).
+enum class GyroTiming {
+  /// The sample's rate holds from its timestamp until the next gyro sample (an instantaneous
+  /// sample, as the simulated BNO055 takes it).
+  kHoldFromSample,
+  /// The sample is the rate over the interval that ends at its timestamp, as an IMU that
+  /// integrates or low-passes its output reports it (VQF's convention, Laidig & Seel 2023): the
+  /// state is propagated up to the sample's time with the sample itself. An accelerometer or
+  /// magnetometer event between two gyro samples is reached with the latest rate held, and the
+  /// new sample covers the rest of its interval. Causal: no sample is used before its timestamp.
+  kIntervalEndingAtSample,
+};
+
 struct ReplayOptions {
   /// Record the estimator's diagnostic flags (OR of last_flags after every update call since the
   /// previous output). When false, every EstimateSample::flags is 0.
   bool record_flags = true;
   /// Steps longer than this (s) are gaps: not propagated, re-initialised after (file comment).
   double max_gap_s = kMaxGapS;
+  GyroTiming gyro_timing = GyroTiming::kHoldFromSample;
 };
 
 /// What the driver did besides feeding samples, and the estimator's diagnostics summed over

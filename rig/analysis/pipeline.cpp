@@ -161,10 +161,15 @@ PipelineResult analyse_recording(const module::DecodedRecording& decoded,
   start = Clock::now();
   result.analyses.resize(names.size() * modes.size());
   std::vector<EstimatorRun> runs(result.analyses.size());
+  RunStart run_start;
+  if (result.calibration.starts_in_motion) {
+    run_start.gyro_bias_rad_s = result.calibration.gyro_bias.gyro_bias_rad_s;
+  }
+  run_start.replay.gyro_timing = options.gyro_timing;
   parallel_for(runs.size(), options.threads, [&](std::size_t i) {
     const std::string& name = names[i / modes.size()];
-    runs[i] =
-        run_estimator(imu, name, modes[i % modes.size()], setup, result.calibration.rest_window_s);
+    runs[i] = run_estimator(imu, name, modes[i % modes.size()], setup,
+                            result.calibration.init_window_s, run_start);
     EstimatorAnalysis& a = result.analyses[i];
     a.estimator = name;
     a.init = runs[i].init;

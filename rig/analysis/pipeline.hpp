@@ -72,11 +72,17 @@ struct PipelineOptions {
   double init_window_s = 60.0;            // the paper's "first 60 s", cut at the first motion
   double motion_threshold_dps = 5.0;      // rate that counts as motion (as `rig estimate`)
   double min_motion_s = 1.0;              // shorter motion is ignored
-  double min_rest_s = 0.5;                // a shorter rest window is refused
-  double rest_margin_s = 1.0;             // the rest window ends this long before the motion
-  double min_hard_iron_motion_s = 5.0;    // shorter motion gives too short an arc for the circle
-  bool hard_iron = true;                  // remove the magnetometer hard iron
+  double min_rest_s = 0.5;              // a shorter rest at the start: start from the first samples
+  double rest_margin_s = 1.0;           // the rest window ends this long before the motion
+  double min_hard_iron_motion_s = 5.0;  // shorter motion gives too short an arc for the circle
+  bool hard_iron = true;                // remove the magnetometer hard iron (one-axis motion)
+  /// The x-y circle fit needs rotation about one axis: the longest motion's rotation must have at
+  /// least this fraction of its energy Σ|ω|² about its main axis (a turntable: ~1).
+  double min_one_axis_fraction = 0.95;
   est::MetricsOptions metrics;
+  /// What a gyro sample stands for (est::GyroTiming): the module's simulated BNO055 samples the
+  /// rate at its timestamp; recordings from elsewhere usually report the preceding interval.
+  est::GyroTiming gyro_timing = est::GyroTiming::kHoldFromSample;
   bool keep_estimates = false;  // the result keeps every estimator's per-sample output
   unsigned threads = 0;         // estimator and metric workers; 0: one per core. No effect on
                                 // results.
@@ -101,7 +107,11 @@ struct StageTimes {
 
 /// The calibration step: what the estimators are given.
 struct CalibrationResult {
-  double rest_window_s = 0.0;               // initialisation and bias window
+  double rest_window_s = 0.0;  // rest at the start used for initialisation and bias (0: none)
+  /// The window initial_state() takes: the rest window, or without one the span of the first
+  /// two samples of each sensor (the filters then converge from the first samples).
+  double init_window_s = 0.0;
+  bool starts_in_motion = false;            // no rest of min_rest_s at the start
   std::vector<est::MotionInterval> motion;  // from the gyro
   est::BiasCalibration gyro_bias;
   HardIronEstimate hard_iron;
@@ -135,8 +145,10 @@ struct PipelineResult {
 };
 
 /// Calibrates `imu` in place (hard iron removed) and returns what was found. `truth_b0` is the
-/// truth's reference field when it has one. Throws PipelineError (no gyro or accelerometer
-/// samples, the record starts in motion) or std::runtime_error from the b0 estimate.
+/// truth's reference field when it has one. A recording that starts in motion is initialised from
+/// its first samples, with the gyro bias of its quietest still window (est::detect_stillness), or
+/// zero without one. Throws PipelineError (fewer than two gyro samples, no accelerometer) or
+/// std::runtime_error from the b0 estimate.
 CalibrationResult calibrate_recording(ImuRecording& imu, const std::optional<Vec3>& truth_b0,
                                       const PipelineOptions& options);
 

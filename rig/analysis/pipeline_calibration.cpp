@@ -4,7 +4,11 @@
 #include <cmath>
 #include <string>
 
+#include <Eigen/Eigenvalues>
+
 #include "estimators/initialisation.hpp"
+#include "estimators/plausibility.hpp"
+#include "estimators/stillness.hpp"
 #include "rig/analysis/analysis_util.hpp"
 #include "rig/analysis/pipeline.hpp"
 #include "rig/analysis/recording_quality.hpp"
@@ -23,7 +27,7 @@ db::NewCalibration gyro_bias_record(const CalibrationResult& c, const PipelineOp
   const est::BiasCalibration& b = c.gyro_bias;
   db::NewCalibration r;
   r.kind = "gyro_bias";
-  r.method = "mean-first-window";
+  r.method = c.starts_in_motion ? "mean-quietest-still-window" : "mean-first-window";
   r.value = {{"bias_rad_s", vec_json(b.gyro_bias_rad_s)}};
   r.quality = {{"status", std::string(est::to_string(b.status))},
                {"message", b.message},
@@ -56,6 +60,80 @@ db::NewCalibration hard_iron_record(const CalibrationResult& c, const PipelineOp
   r.status = h.applied ? db::CalibrationStatus::kOk : db::CalibrationStatus::kRejected;
   r.program_version = options.program_version;
   return r;
+}
+
+// The span that holds the first two samples of every sensor (q_method_weights needs two):
+// initialisation from the first samples of a recording without rest at its start.
+double first_samples_window_s(const ImuRecording& imu) {
+  double w = 0.0;
+  for (const std::vector<TriadSample>* s : {&imu.gyr, &imu.acc, &imu.mag}) {
+    if (s->size() >= 2) w = std::max(w, ns_to_s((*s)[1].t_ns - (*s)[0].t_ns));
+  }
+  return w + 1e-9;
+}
+
+// Gyro bias from the quietest still window of the whole recording (lowest gyro std among the
+// stillness detector's still windows): never a fixed window that may contain motion.
+est::BiasCalibration quietest_window_bias(const ImuRecording& imu) {
+  const est::StillnessResult still = est::detect_stillness(imu);
+  const est::StillnessWindow* best = nullptr;
+  for (const est::StillnessWindow& w : still.windows) {
+    if (w.still && (best == nullptr || w.gyro_std_rad_s < best->gyro_std_rad_s)) best = &w;
+  }
+  est::BiasCalibration b;
+  if (best == nullptr) {
+    b.status = est::BiasStatus::kNoRest;
+    b.message = "no still window in the recording: gyro bias 0, left to the filters";
+    return b;
+  }
+  ImuRecording window;
+  for (const TriadSample& s : imu.gyr) {
+    if (s.t_ns >= best->start_ns && s.t_ns <= best->end_ns) window.gyr.push_back(s);
+  }
+  est::BiasCalibrationOptions o;
+  o.mode = est::BiasWindowMode::kFirst;
+  o.first_window_s = ns_to_s(best->end_ns - best->start_ns) + 1e-9;
+  o.check_first_window = false;
+  o.min_samples = 2;
+  return est::calibrate_bias(window, o);
+}
+
+// Fraction of the rotation energy Σ|ω|² about the main axis of the samples in [start, end]: 1
+// for a turntable, about 1/3 for tumbling. The x-y circle of the hard-iron fit assumes ~1.
+double one_axis_fraction(const ImuRecording& imu, std::int64_t start_ns, std::int64_t end_ns) {
+  Mat3 m = Mat3::Zero();
+  for (const TriadSample& s : imu.gyr) {
+    if (s.t_ns >= start_ns && s.t_ns <= end_ns && est::plausible_gyr(s.v)) {
+      m += s.v * s.v.transpose();
+    }
+  }
+  const double trace = m.trace();
+  if (!(trace > 0.0)) return 0.0;
+  const Eigen::SelfAdjointEigenSolver<Mat3> eig(m);
+  return eig.eigenvalues().maxCoeff() / trace;
+}
+
+void fit_hard_iron(ImuRecording& imu, const PipelineOptions& options, CalibrationResult& c) {
+  const auto longest = std::max_element(
+      c.motion.begin(), c.motion.end(),
+      [](const auto& a, const auto& b) { return a.end_ns - a.start_ns < b.end_ns - b.start_ns; });
+  if (longest == c.motion.end() ||
+      ns_to_s(longest->end_ns - longest->start_ns) < options.min_hard_iron_motion_s) {
+    c.hard_iron.reason = "no motion phase of at least " +
+                         io::format_shortest(options.min_hard_iron_motion_s) +
+                         " s for the circle fit";
+    return;
+  }
+  const double fraction = one_axis_fraction(imu, longest->start_ns, longest->end_ns);
+  if (fraction < options.min_one_axis_fraction) {
+    c.hard_iron.reason = "the motion is not about one axis (" +
+                         io::format_shortest(std::round(fraction * 1000.0) / 10.0) +
+                         " % of the rotation about its main axis, the x-y circle needs " +
+                         io::format_shortest(options.min_one_axis_fraction * 100.0) + " %)";
+    return;
+  }
+  c.hard_iron = estimate_hard_iron_xy(imu, longest->start_ns, longest->end_ns);
+  remove_hard_iron(imu, c.hard_iron);
 }
 
 }  // namespace
@@ -108,34 +186,21 @@ CalibrationResult calibrate_recording(ImuRecording& imu, const std::optional<Vec
   if (!c.motion.empty()) {
     window_s = std::min(window_s, ns_to_s(c.motion.front().start_ns - t0) - options.rest_margin_s);
   }
-  if (window_s < options.min_rest_s) {
-    throw PipelineError("the recording starts in motion (rest of " + io::format_shortest(window_s) +
-                        " s before the first motion); initialisation needs at least " +
-                        io::format_shortest(options.min_rest_s) + " s at rest");
+  if (window_s >= options.min_rest_s) {
+    c.rest_window_s = window_s;
+    c.init_window_s = window_s;
+    est::BiasCalibrationOptions bias_options;
+    bias_options.mode = est::BiasWindowMode::kFirst;
+    bias_options.first_window_s = window_s;
+    c.gyro_bias = est::calibrate_bias(imu, bias_options);
+  } else {
+    c.starts_in_motion = true;
+    c.init_window_s = first_samples_window_s(imu);
+    c.gyro_bias = quietest_window_bias(imu);
   }
-  c.rest_window_s = window_s;
-
-  est::BiasCalibrationOptions bias_options;
-  bias_options.mode = est::BiasWindowMode::kFirst;
-  bias_options.first_window_s = window_s;
-  c.gyro_bias = est::calibrate_bias(imu, bias_options);
 
   c.hard_iron.reason = options.hard_iron ? "no magnetometer" : "not requested";
-  if (options.hard_iron && imu.has_magnetometer()) {
-    const auto longest = std::max_element(
-        c.motion.begin(), c.motion.end(),
-        [](const auto& a, const auto& b) { return a.end_ns - a.start_ns < b.end_ns - b.start_ns; });
-    if (longest != c.motion.end() &&
-        ns_to_s(longest->end_ns - longest->start_ns) >= options.min_hard_iron_motion_s) {
-      c.hard_iron = estimate_hard_iron_xy(imu, longest->start_ns, longest->end_ns);
-      remove_hard_iron(imu, c.hard_iron);
-    } else {
-      c.hard_iron.reason = "no motion phase of at least " +
-                           io::format_shortest(options.min_hard_iron_motion_s) +
-                           " s for the circle fit";
-    }
-  }
-
+  if (options.hard_iron && imu.has_magnetometer()) fit_hard_iron(imu, options, c);
   if (options.b0_world_uT) {
     c.b0_world_uT = *options.b0_world_uT;
     c.b0_source = B0Source::kGiven;
@@ -144,7 +209,7 @@ CalibrationResult calibrate_recording(ImuRecording& imu, const std::optional<Vec
     c.b0_source = B0Source::kTruth;
   } else if (imu.has_magnetometer()) {
     // After the hard iron is removed, as the estimators will see the field.
-    c.b0_world_uT = est::reference_field_from_rest(imu, window_s);
+    c.b0_world_uT = est::reference_field_from_rest(imu, c.init_window_s);
     c.b0_source = B0Source::kRest;
   } else {
     c.b0_world_uT = est::EstimatorSetup{}.b0_world_uT;

@@ -15,14 +15,16 @@ est::InitMode parse_init_mode(std::string_view text) {
 }
 
 EstimatorRun run_estimator(const ImuRecording& recording, std::string_view name, est::InitMode init,
-                           const est::EstimatorSetup& setup, double init_window_s) {
+                           const est::EstimatorSetup& setup, double init_window_s,
+                           const RunStart& start) {
   EstimatorRun run;
   run.estimator = std::string(name);
   run.init = init;
   run.initial = est::initial_state(recording, init, setup.b0_world_uT, init_window_s);
+  if (start.gyro_bias_rad_s) run.initial.gyro_bias_rad_s = *start.gyro_bias_rad_s;
   const auto estimator = est::make_estimator(name, setup);
   estimator->reset(run.initial.q_wb, run.initial.gyro_bias_rad_s);
-  run.estimates = est::replay(recording, *estimator, {}, &run.replay);
+  run.estimates = est::replay(recording, *estimator, start.replay, &run.replay);
   run.diagnostics = run.replay.diagnostics;
   return run;
 }

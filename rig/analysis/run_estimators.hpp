@@ -2,6 +2,7 @@
 // the analysis pipeline that every command shares (simulate, estimate, later the campaign engine).
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -33,9 +34,18 @@ struct EstimatorRun {
 std::vector<EstimatorRun> run_estimators(const ImuRecording& recording,
                                          const EstimatorRunConfig& config);
 
+/// How run_estimator starts and replays, beyond the init window.
+struct RunStart {
+  /// The gyro bias to start from instead of the init window's mean (a calibrated bias, e.g. from
+  /// the quietest still window when the recording starts in motion).
+  std::optional<Vec3> gyro_bias_rad_s;
+  est::ReplayOptions replay;
+};
+
 /// One estimator in one init mode.
 EstimatorRun run_estimator(const ImuRecording& recording, std::string_view name, est::InitMode init,
-                           const est::EstimatorSetup& setup, double init_window_s);
+                           const est::EstimatorSetup& setup, double init_window_s,
+                           const RunStart& start = {});
 
 std::string_view to_string(est::InitMode mode);
 est::InitMode parse_init_mode(std::string_view text);

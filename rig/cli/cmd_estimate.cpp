@@ -1,6 +1,8 @@
 // `rig estimate`: any estimator on a recording made elsewhere (CSV, sensor frame, SI units).
-// The reference field comes from the rest phase (B0 = [|B_h|, 0, B_v], magnetic-north NED) unless
-// --b0 gives it; the magnetometer hard iron is removed by the circle fit on the motion phase.
+// Calibration as `rig analyze` does it (rig/analysis/pipeline.hpp, calibrate_recording): the rest
+// at the start (or, without one, the first samples and the quietest still window's gyro bias), the
+// reference field from it (B0 = [|B_h|, 0, B_v], magnetic-north NED) unless --b0 gives it, and the
+// magnetometer hard iron by the x-y circle fit only when the motion is about one axis.
 // --noise imu.yaml|noise.json sets the filter's noise parameters from an identified model
 // (estimators/noise_model.hpp, filter_noise); --param still overrides single keys.
 #include <algorithm>
@@ -16,6 +18,7 @@
 #include "estimators/registry.hpp"
 #include "estimators/replay.hpp"
 #include "rig/analysis/hard_iron.hpp"
+#include "rig/analysis/pipeline.hpp"
 #include "rig/analysis/recording_quality.hpp"
 #include "rig/analysis/run_estimators.hpp"
 #include "rig/cli/commands.hpp"
@@ -41,10 +44,9 @@ struct EstimateOptions {
   double motion_threshold_dps = 5.0;
   std::string format = "table";
   std::string noise;
+  std::optional<double> gyro_range_dps;
+  std::string gyro_timing = "interval";
 };
-
-// Motion slower than this is not used for the hard-iron circle: the arc would be too short.
-constexpr double kMinMotionForHardIronS = 5.0;
 
 std::string vec_text(const Vec3& v) {
   return io::format_shortest(v.x()) + "," + io::format_shortest(v.y()) + "," +
@@ -77,6 +79,24 @@ auto naming_input(const std::string& input, F f) -> decltype(f()) {
   }
 }
 
+// The gyro range for a CSV recording: --gyro-range-dps when given; else unknown, and nothing is
+// clipped (a CSV from elsewhere carries no range; samples beyond any MEMS gyro are still refused
+// by the plausibility screen). Put before the --param overrides, so an explicit
+// `--param gyro_range=R` (rad/s) given as well wins.
+std::string gyro_range_rad_s(const EstimateOptions& o) {
+  if (o.gyro_range_dps) return io::format_shortest(*o.gyro_range_dps * kDegToRad);
+  return io::format_shortest(est::kMaxPlausibleGyrRadS);
+}
+
+analysis::PipelineOptions calibration_options(const EstimateOptions& o) {
+  analysis::PipelineOptions p;
+  p.init_window_s = o.init_window_s;
+  p.motion_threshold_dps = o.motion_threshold_dps;
+  p.hard_iron = o.hard_iron == "auto";
+  if (!o.b0.empty()) p.b0_world_uT = Vec3(o.b0[0], o.b0[1], o.b0[2]);
+  return p;
+}
+
 void run_estimate(const EstimateOptions& o) {
   const io::OutputFormat format = io::parse_output_format(o.format);
   ImuRecording recording = io::read_recording_csv(o.input);
@@ -88,22 +108,13 @@ void run_estimate(const EstimateOptions& o) {
     throw std::runtime_error(o.input +
                              ": has no accelerometer samples; every estimator needs them");
   }
-  const est::PlausibilityReport plausibility = est::screen_recording(recording);
-  const est::TimingReport timing = est::check_sample_timing(recording);
-  if (timing.rate_too_low())
-    throw std::runtime_error(o.input + ": " + analysis::low_rate_message(timing));
-  if (recording.acc.empty()) {
-    throw std::runtime_error(o.input + ": none of the accelerometer samples is plausible");
-  }
-  for (const std::string& w : analysis::recording_quality_warnings(plausibility, timing)) {
-    std::cerr << "warning: " << o.input << ": " << w << "\n";
-  }
   est::EstimatorSetup setup;
   if (!o.noise.empty()) {
     if (!est::is_estimator_name(o.estimator)) est::make_estimator(o.estimator);  // names the set
     setup.overrides = noise_overrides(io::read_noise_model(o.noise), o.estimator);
   }
   const std::size_t noise_keys = setup.overrides.size();
+  setup.overrides.emplace_back("gyro_range", gyro_range_rad_s(o));
   for (const std::string& p : o.params) {
     const std::size_t eq = p.find('=');
     if (eq == std::string::npos || eq == 0) {
@@ -111,49 +122,33 @@ void run_estimate(const EstimateOptions& o) {
     }
     setup.overrides.emplace_back(p.substr(0, eq), p.substr(eq + 1));
   }
+  est::make_estimator(o.estimator, setup);  // unknown names and parameters before any work
 
-  // Rest window: the first init_window_s seconds, or the rest before the first motion.
-  const std::int64_t t0 = recording.gyr.front().t_ns;
-  const est::InitialState rough =
-      est::initial_state(recording, est::InitMode::kPaper, setup.b0_world_uT,
-                         std::min(o.init_window_s, ns_to_s(recording.gyr.back().t_ns - t0)));
-  const std::vector<est::MotionInterval> motion =
-      est::detect_motion(recording, rough.gyro_bias_rad_s, o.motion_threshold_dps * kDegToRad, 1.0);
-  double window_s = std::min(o.init_window_s, ns_to_s(recording.gyr.back().t_ns - t0));
-  if (!motion.empty()) window_s = std::min(window_s, ns_to_s(motion.front().start_ns - t0));
-  if (window_s < 0.5) {
-    throw std::runtime_error(o.input + ": the recording starts in motion (rest phase of " +
-                             io::format_shortest(window_s) +
-                             " s); initialisation needs at least 0.5 s at rest");
-  }
-
-  analysis::HardIronEstimate hard_iron;
-  hard_iron.reason = "not requested";
-  if (o.hard_iron == "auto" && recording.has_magnetometer()) {
-    const auto longest =
-        std::max_element(motion.begin(), motion.end(),
-                         [](const est::MotionInterval& a, const est::MotionInterval& b) {
-                           return a.end_ns - a.start_ns < b.end_ns - b.start_ns;
-                         });
-    if (longest != motion.end() &&
-        ns_to_s(longest->end_ns - longest->start_ns) >= kMinMotionForHardIronS) {
-      hard_iron = analysis::estimate_hard_iron_xy(recording, longest->start_ns, longest->end_ns);
-      analysis::remove_hard_iron(recording, hard_iron);
-    } else {
-      hard_iron.reason = "no motion phase of at least 5 s for the circle fit";
-    }
-  }
-
-  // The initialisation's errors (q-method weights, a zero mean vector) name the input file.
-  const analysis::EstimatorRun run = naming_input(o.input, [&] {
-    if (!o.b0.empty()) {
-      setup.b0_world_uT = Vec3(o.b0[0], o.b0[1], o.b0[2]);
-    } else if (recording.has_magnetometer()) {
-      setup.b0_world_uT = est::reference_field_from_rest(recording, window_s);
-    }
-    return analysis::run_estimator(recording, o.estimator, analysis::parse_init_mode(o.init), setup,
-                                   window_s);
+  // The calibration of `rig analyze` (rig/analysis/pipeline.hpp): rest window, gyro bias, hard
+  // iron, b0. Its errors name the input file.
+  const analysis::CalibrationResult cal = naming_input(o.input, [&] {
+    return analysis::calibrate_recording(recording, std::nullopt, calibration_options(o));
   });
+  for (const std::string& w : analysis::recording_quality_warnings(cal.plausibility, cal.timing)) {
+    std::cerr << "warning: " << o.input << ": " << w << "\n";
+  }
+  if (cal.starts_in_motion) {
+    std::cerr << "note: " << o.input
+              << ": no rest at the start; initialised from the first samples, gyro bias: "
+              << (cal.gyro_bias.ok() ? "quietest still window" : cal.gyro_bias.message) << "\n";
+  }
+  setup.b0_world_uT = cal.b0_world_uT;
+  analysis::RunStart start;
+  start.gyro_bias_rad_s = cal.gyro_bias.gyro_bias_rad_s;
+  start.replay.gyro_timing = o.gyro_timing == "interval" ? est::GyroTiming::kIntervalEndingAtSample
+                                                         : est::GyroTiming::kHoldFromSample;
+  const analysis::EstimatorRun run = naming_input(o.input, [&] {
+    return analysis::run_estimator(recording, o.estimator, analysis::parse_init_mode(o.init), setup,
+                                   cal.init_window_s, start);
+  });
+  const est::PlausibilityReport& plausibility = cal.plausibility;
+  const analysis::HardIronEstimate& hard_iron = cal.hard_iron;
+  const double window_s = cal.rest_window_s;
   io::write_estimates_csv(o.output, run.estimates,
                           o.output_frame == "enu" ? io::OutputFrame::kEnu : io::OutputFrame::kNed);
 
@@ -166,6 +161,8 @@ void run_estimate(const EstimateOptions& o) {
   row("acc_samples", static_cast<std::int64_t>(recording.acc.size()));
   row("mag_samples", static_cast<std::int64_t>(recording.mag.size()));
   row("rest_window_s", window_s);
+  row("init_window_s", cal.init_window_s);
+  row("gyro_bias_source", cal.starts_in_motion ? "quietest still window" : "rest window");
   row("b0_uT", vec_text(setup.b0_world_uT) + (o.b0.empty() ? " (from rest)" : " (given)"));
   row("hard_iron_uT",
       hard_iron.applied ? vec_text(hard_iron.offset_uT) : "not removed: " + hard_iron.reason);
@@ -216,8 +213,18 @@ void add_estimate_command(CLI::App& app) {
   cmd->add_option("--init-window", options->init_window_s, "Rest window for initialisation, s")
       ->check(finite_in(1e-3, 1e7))
       ->capture_default_str();
+  cmd->add_option(
+         "--gyro-range-dps", options->gyro_range_dps,
+         "Gyro range, °/s: axes at or beyond it are clipped and flagged (default: unknown, "
+         "nothing clipped). A --param gyro_range (rad/s) given as well wins")
+      ->check(finite_in(1.0, 1e5));
+  cmd->add_option("--gyro-timing", options->gyro_timing,
+                  "A gyro sample is the rate over the interval ending at it (interval) or holds "
+                  "from it to the next (hold)")
+      ->check(CLI::IsMember({"interval", "hold"}))
+      ->capture_default_str();
   cmd->add_option("--hard-iron", options->hard_iron,
-                  "Remove the magnetometer hard iron (x-y circle)")
+                  "Remove the magnetometer hard iron (x-y circle, only for one-axis motion)")
       ->check(CLI::IsMember({"auto", "off"}))
       ->capture_default_str();
   cmd->add_option("--motion-threshold", options->motion_threshold_dps,

@@ -133,7 +133,9 @@ int main(int argc, char** argv) {
     f->reset(init.q_wb, init.gyro_bias_rad_s);
     std::vector<est::EstimateSample> out;
     if (use_replay) {
-      out = est::replay(rec, *f);
+      est::ReplayOptions ro;
+      ro.gyro_timing = est::GyroTiming::kIntervalEndingAtSample;
+      out = est::replay(rec, *f, ro);
     } else {
       out.resize(rec.gyr.size());
       for (std::size_t i = 0; i < rec.gyr.size(); ++i) {

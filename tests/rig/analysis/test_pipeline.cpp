@@ -165,15 +165,23 @@ TEST(Pipeline, UnknownEstimatorOrParameterIsRefusedBeforeAnyWork) {
   EXPECT_NE(e.find("eskf"), std::string::npos) << e;
 }
 
-TEST(Pipeline, ARecordingThatStartsInMotionIsRefused) {
+TEST(Pipeline, ARecordingThatStartsInMotionStartsFromItsFirstSamples) {
   ImuRecording imu = decoded().imu;
   const std::int64_t cut = turning_recording().truth[4100].t_ns;  // inside the rotation
   auto before = [cut](const TriadSample& s) { return s.t_ns < cut; };
   imu.gyr.erase(std::remove_if(imu.gyr.begin(), imu.gyr.end(), before), imu.gyr.end());
   imu.acc.erase(std::remove_if(imu.acc.begin(), imu.acc.end(), before), imu.acc.end());
   imu.mag.erase(std::remove_if(imu.mag.begin(), imu.mag.end(), before), imu.mag.end());
-  const std::string e = error_of([&] { calibrate_recording(imu, std::nullopt, fast_options()); });
-  EXPECT_NE(e.find("starts in motion"), std::string::npos) << e;
+  const CalibrationResult c = calibrate_recording(imu, std::nullopt, fast_options());
+  EXPECT_TRUE(c.starts_in_motion);
+  EXPECT_EQ(c.rest_window_s, 0.0);
+  // Two samples of each sensor: the q-method's weights need two.
+  EXPECT_GT(c.init_window_s, 0.0);
+  EXPECT_LT(c.init_window_s, 0.1);
+  // The bias comes from the quietest still window (the rest after the rotation), not from the
+  // first samples in motion: the paper profile's bias is below 1 °/s per axis.
+  EXPECT_TRUE(c.gyro_bias.ok()) << c.gyro_bias.message;
+  EXPECT_LT(c.gyro_bias.gyro_bias_rad_s.cwiseAbs().maxCoeff(), 1.0 * kDegToRad);
 }
 
 TEST(Pipeline, TruthReferenceFieldIsReadFromTheSummary) {
