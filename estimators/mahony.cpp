@@ -11,8 +11,9 @@
 namespace imurig::est {
 namespace {
 
-constexpr double kZeroRelTol = 1e-12;     // a measurement below 1e-12 × its expected norm is zero
-constexpr double kParallelSinTol = 1e-6;  // as in the q-method
+constexpr double kMahonyZeroRelTol =
+    1e-12;  // a measurement below 1e-12 × its expected norm is zero
+constexpr double kMahonyParallelSinTol = 1e-6;  // as in the q-method
 
 void require(bool ok, const char* field, const std::string& what) {
   if (!ok) throw std::invalid_argument(std::string("MahonyParams.") + field + ": " + what);
@@ -54,8 +55,8 @@ void MahonyParams::validate() const {
   require(std::isfinite(ki) && ki >= 0.0, "ki", "must be finite and >= 0");
   require(b0_world_uT.allFinite() && b0_world_uT.norm() > 0.0, "b0_world_uT",
           "must be finite and non-zero");
-  require(b0_world_uT.normalized().cross(Vec3::UnitZ()).norm() >= kParallelSinTol, "b0_world_uT",
-          "is parallel to gravity: heading would be unobservable");
+  require(b0_world_uT.normalized().cross(Vec3::UnitZ()).norm() >= kMahonyParallelSinTol,
+          "b0_world_uT", "is parallel to gravity: heading would be unobservable");
   require(positive_finite(acc_sigma_mps2), "acc_sigma_mps2", "must be finite and > 0");
   require(positive_finite(mag_sigma_uT), "mag_sigma_uT", "must be finite and > 0");
   require(positive_finite(gyro_range_rad_s), "gyro_range_rad_s", "must be finite and > 0");
@@ -166,7 +167,7 @@ void MahonyFilter::update_acc(const Eigen::Vector3d& acc_mps2) noexcept {
     return;
   }
   const double norm = acc_mps2.norm();
-  if (!(norm > kZeroRelTol * kGravity)) {
+  if (!(norm > kMahonyZeroRelTol * kGravity)) {
     diag_.raise(kFlagZeroVector);
     ++diag_.rejected_acc;
     return;
@@ -195,7 +196,7 @@ void MahonyFilter::update_mag(const Eigen::Vector3d& mag_uT) noexcept {
     ++diag_.rejected_mag;
     return;
   }
-  if (!(mag_uT.norm() > kZeroRelTol * params_.b0_world_uT.norm())) {
+  if (!(mag_uT.norm() > kMahonyZeroRelTol * params_.b0_world_uT.norm())) {
     diag_.raise(kFlagZeroVector);
     ++diag_.rejected_mag;
     return;

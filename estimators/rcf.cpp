@@ -12,11 +12,11 @@ namespace {
 // 2023 state them in °/s); the gain K = P Rᵀ (W + R P Rᵀ)⁻¹ does not depend on the unit.
 constexpr double kBiasUnit = 100.0 * kRadToDeg;  // rad/s → 0.01 °/s
 
-void require(bool ok, const char* field, const std::string& what) {
+void rcf_require(bool ok, const char* field, const std::string& what) {
   if (!ok) throw std::invalid_argument(std::string("RcfParams.") + field + ": " + what);
 }
 
-bool positive_finite(double v) {
+bool rcf_positive_finite(double v) {
   return std::isfinite(v) && v > 0.0;
 }
 
@@ -78,8 +78,8 @@ void LowPassCoefficients::update(double tau, double dt) {
 }
 
 void RcfParams::validate() const {
-  require(b0_world_uT.allFinite() && b0_world_uT.head<2>().norm() > 0.0, "b0_world_uT",
-          "must be finite with a horizontal part (it defines north)");
+  rcf_require(b0_world_uT.allFinite() && b0_world_uT.head<2>().norm() > 0.0, "b0_world_uT",
+              "must be finite with a horizontal part (it defines north)");
   const std::pair<const char*, double> positive[] = {
       {"tau_acc_s", tau_acc_s},
       {"tau_mag_s", tau_mag_s},
@@ -101,9 +101,13 @@ void RcfParams::validate() const {
       {"mag_new_s", mag_new_s},
       {"mag_new_first_s", mag_new_first_s},
       {"mag_rejection_factor", mag_rejection_factor},
+      {"hard_iron.tau_s", hard_iron.tau_s},
+      {"hard_iron.min_coverage", hard_iron.min_coverage},
+      {"hard_iron.max_residual", hard_iron.max_residual},
+      {"hard_iron.update_interval_s", hard_iron.update_interval_s},
   };
   for (const auto& [field, v] : positive)
-    require(positive_finite(v), field, "must be finite and > 0");
+    rcf_require(rcf_positive_finite(v), field, "must be finite and > 0");
   const std::pair<const char*, double> non_negative[] = {
       {"rest_min_s", rest_min_s},
       {"mag_new_min_gyr_rad_s", mag_new_min_gyr_rad_s},
@@ -111,7 +115,7 @@ void RcfParams::validate() const {
       {"mag_max_rejection_s", mag_max_rejection_s},
   };
   for (const auto& [field, v] : non_negative) {
-    require(std::isfinite(v) && v >= 0.0, field, "must be finite and >= 0");
+    rcf_require(std::isfinite(v) && v >= 0.0, field, "must be finite and >= 0");
   }
 }
 
@@ -143,6 +147,13 @@ void bind_params(RcfParams& p, ParamBinder& b) {
   b.bind("mag_max_rejection", p.mag_max_rejection_s, "longest full rejection of a disturbance, s");
   b.bind("mag_rejection_factor", p.mag_rejection_factor,
          "after the full rejection the gain is divided by this");
+  b.bind("hard_iron_online", p.hard_iron_online,
+         "1: estimate a sensor-fixed hard iron online, 0: off");
+  b.bind("hard_iron_tau", p.hard_iron.tau_s, "hard-iron fit forgetting time constant, s");
+  b.bind("hard_iron_coverage", p.hard_iron.min_coverage,
+         "hard iron accepted only with this lambda_min/lambda_max of the samples' scatter");
+  b.bind("hard_iron_residual", p.hard_iron.max_residual,
+         "hard iron accepted only with this RMS residual / radius or less");
 }
 
 Rcf::Rcf(const RcfParams& params) : params_(params) {
@@ -161,6 +172,7 @@ void Rcf::reset(const Quat& q_wb, const Vec3& gyro_bias_rad_s) noexcept {
   state_.q_gyr = q_wb.normalized();
   state_.bias = gyro_bias_rad_s;
   state_.bias_p = Mat3::Identity() * bias_p0_;
+  state_.hard_iron = HardIronTracker(params_.hard_iron);
   diag_ = Diagnostics{};
 }
 
@@ -176,12 +188,12 @@ std::optional<Mat3> Rcf::gyro_bias_covariance() const noexcept {
 
 void Rcf::update_gyr(const Vec3& gyr_rad_s, double dt_s) noexcept {
   diag_.last_flags = 0;
-  if (!gyr_rad_s.allFinite() || !std::isfinite(dt_s)) {
+  if (!gyr_rad_s.allFinite()) {
     ++diag_.rejected_gyr;
     diag_.raise(kFlagNonFinite);
     return;
   }
-  if (dt_s <= 0.0 || dt_s > params_.max_dt_s) {
+  if (!(dt_s > 0.0) || dt_s > params_.max_dt_s) {  // also NaN
     ++diag_.rejected_gyr;
     diag_.raise(kFlagBadTimeStep);
     return;
@@ -386,7 +398,12 @@ void Rcf::update_mag(const Vec3& mag_uT) noexcept {
   const double dt = state_.mag_dt_s > 0.0 ? state_.mag_dt_s : state_.last_gyr_dt_s;
   state_.mag_dt_s = 0.0;
   if (!(dt > 0.0)) return;  // no time base yet
-  const Vec3 m = rotate(state_.q_acc * state_.q_gyr, mag_uT);
+  Vec3 m_body = mag_uT;
+  if (params_.hard_iron_online != 0.0) {
+    state_.hard_iron.add(mag_uT, dt);
+    m_body -= state_.hard_iron.offset();
+  }
+  const Vec3 m = rotate(state_.q_acc * state_.q_gyr, m_body);
   detect_mag_disturbance(m, dt);
   // Heading of the horizontal field in E6, against the reference's heading.
   const double err = wrap_pi(b0_heading_rad_ - std::atan2(m.y(), m.x()) - state_.delta_rad);

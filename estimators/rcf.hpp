@@ -18,6 +18,9 @@
 // ment is the low-passed gyro; in motion the accelerometer correction rate is the measurement of
 // the horizontal bias in the low-passed world frame. Disturbed magnetic field (norm or dip off the
 // learnt reference) suspends the heading update for up to mag_max_rejection (Sec. 3.4).
+// Additions: a magnet fixed to the sensor is a constant body-frame offset of the field; it is
+// estimated online by a gated sphere fit (hard_iron_tracker.hpp) and removed before the heading
+// and disturbance logic, so such a magnet is a calibration, not a disturbance.
 // Changes of this implementation: every low pass takes its coefficients from the step it is
 // given (the replay driver's time steps, not a fixed sample period); an accelerometer sample whose
 // norm is far from g or that arrives at high rate of turn is still filtered (the low pass handles
@@ -31,6 +34,7 @@
 
 #include "estimators/diagnostics.hpp"
 #include "estimators/estimator.hpp"
+#include "estimators/hard_iron_tracker.hpp"
 #include "estimators/param_binder.hpp"
 #include "estimators/sensor_noise.hpp"
 #include "estimators/types.hpp"
@@ -66,6 +70,9 @@ struct RcfParams {
   double mag_min_undisturbed_s = 0.5;
   double mag_max_rejection_s = 60.0;
   double mag_rejection_factor = 2.0;
+  // Online hard iron (a magnet fixed to the sensor, hard_iron_tracker.hpp); 0 disables.
+  double hard_iron_online = 1.0;
+  HardIronTrackerParams hard_iron;
 
   /// Throws std::invalid_argument naming the field.
   void validate() const;
@@ -121,6 +128,7 @@ struct RcfState {
   double mag_undisturbed_s = 0.0, mag_reject_s = 0.0;
   bool mag_disturbed = true;
   double k_mag_init = 1.0;
+  HardIronTracker hard_iron;
 };
 
 class Rcf final : public AttitudeEstimator {
@@ -140,6 +148,8 @@ class Rcf final : public AttitudeEstimator {
   const RcfState& state() const noexcept { return state_; }
   bool at_rest() const noexcept { return state_.rest; }
   bool mag_disturbed() const noexcept { return state_.mag_disturbed; }
+  /// The hard-iron offset removed from the magnetometer, µT (zero until the fit is trusted).
+  const Vec3& hard_iron_offset() const noexcept { return state_.hard_iron.offset(); }
 
  private:
   void detect_rest_acc(const Vec3& acc, double dt) noexcept;

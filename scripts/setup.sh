@@ -16,6 +16,8 @@ packages=(
   gnuplot-nox sqlite3 chromium
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
+  # unpacks the BROAD trials of tests/data/broad at configure time
+  xz-utils
   # Cortex-M3 compile check of firmware-protocol/ (compile only; no newlib link)
   gcc-arm-none-eabi libnewlib-arm-none-eabi libnewlib-dev libstdc++-arm-none-eabi-dev
 )

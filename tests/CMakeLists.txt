@@ -26,3 +26,23 @@ imurig_test_suite(test_robustness robustness imurig_rig)
 # Filter development driver on recordings with truth (tests/tools/broad_eval.cpp): not a test.
 add_executable(broad_eval tools/broad_eval.cpp)
 target_link_libraries(broad_eval PRIVATE imurig_estimators imurig_warnings)
+
+# The BROAD trials (tests/data/broad/README.md) are kept xz-compressed in the repository and
+# unpacked into the build folder at configure time for the accuracy test and broad_eval.
+set(IMURIG_BROAD_DIR ${CMAKE_CURRENT_BINARY_DIR}/data/broad)
+file(GLOB IMURIG_BROAD_XZ ${CMAKE_CURRENT_SOURCE_DIR}/data/broad/*.csv.xz)
+file(MAKE_DIRECTORY ${IMURIG_BROAD_DIR})
+foreach(xz ${IMURIG_BROAD_XZ})
+  get_filename_component(name ${xz} NAME)
+  string(REGEX REPLACE "\\.xz$" "" csv ${name})
+  if(NOT EXISTS ${IMURIG_BROAD_DIR}/${csv} OR ${xz} IS_NEWER_THAN ${IMURIG_BROAD_DIR}/${csv})
+    execute_process(COMMAND xz -dc ${xz} OUTPUT_FILE ${IMURIG_BROAD_DIR}/${csv}
+                    RESULT_VARIABLE xz_result)
+    if(NOT xz_result EQUAL 0)
+      message(FATAL_ERROR "unpacking ${xz} failed (xz-utils installed?)")
+    endif()
+  endif()
+endforeach()
+if(TARGET test_estimators)
+  target_compile_definitions(test_estimators PRIVATE IMURIG_BROAD_DIR="${IMURIG_BROAD_DIR}")
+endif()

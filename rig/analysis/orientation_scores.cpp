@@ -10,7 +10,7 @@
 namespace imurig::analysis {
 namespace {
 
-std::vector<std::string> split(const std::string& line) {
+std::vector<std::string> split_csv_fields(const std::string& line) {
   std::vector<std::string> out;
   std::string field;
   std::istringstream in(line);
@@ -22,7 +22,8 @@ std::vector<std::string> split(const std::string& line) {
   return out;
 }
 
-double parse_number(const std::string& text, const std::string& where, const std::string& column) {
+double parse_csv_number(const std::string& text, const std::string& where,
+                        const std::string& column) {
   char* end = nullptr;
   const double v = std::strtod(text.c_str(), &end);
   if (text.empty() || end != text.c_str() + text.size()) {
@@ -32,7 +33,7 @@ double parse_number(const std::string& text, const std::string& where, const std
 }
 
 // Rotation about the world vertical by `angle`, rad.
-Quat about_vertical(double angle) {
+Quat heading_rotation(double angle) {
   return Quat(std::cos(0.5 * angle), 0.0, 0.0, std::sin(0.5 * angle));
 }
 
@@ -53,7 +54,7 @@ AttitudeSeries read_attitude_csv(const std::filesystem::path& path) {
   while (header.empty() && std::getline(in, line)) {
     ++line_no;
     if (line.find_first_not_of(" \t\r") == std::string::npos || line[0] == '#') continue;
-    header = split(line);
+    header = split_csv_fields(line);
   }
   const std::string name = path.string();
   if (header.empty()) throw std::runtime_error(name + ": no header line");
@@ -77,14 +78,14 @@ AttitudeSeries read_attitude_csv(const std::filesystem::path& path) {
   while (std::getline(in, line)) {
     ++line_no;
     if (line.find_first_not_of(" \t\r") == std::string::npos || line[0] == '#') continue;
-    const std::vector<std::string> f = split(line);
+    const std::vector<std::string> f = split_csv_fields(line);
     const std::string where = name + ":" + std::to_string(line_no);
     if (f.size() != header.size()) {
       throw std::runtime_error(where + ": " + std::to_string(f.size()) +
                                " fields, the header has " + std::to_string(header.size()));
     }
     TimedAttitude s;
-    s.t_s = parse_number(f[static_cast<std::size_t>(ct)], where, "t_s");
+    s.t_s = parse_csv_number(f[static_cast<std::size_t>(ct)], where, "t_s");
     if (!std::isfinite(s.t_s)) throw std::runtime_error(where + ": t_s is not finite");
     if (!out.samples.empty() && !(s.t_s > out.samples.back().t_s)) {
       throw std::runtime_error(where + ": t_s " + f[static_cast<std::size_t>(ct)] +
@@ -92,11 +93,12 @@ AttitudeSeries read_attitude_csv(const std::filesystem::path& path) {
     }
     double q[4];
     for (int k = 0; k < 4; ++k) {
-      q[k] = parse_number(f[static_cast<std::size_t>(cq[k])], where,
-                          header[static_cast<std::size_t>(cq[k])]);
+      q[k] = parse_csv_number(f[static_cast<std::size_t>(cq[k])], where,
+                              header[static_cast<std::size_t>(cq[k])]);
     }
     s.q = Quat(q[0], q[1], q[2], q[3]);
-    if (cm >= 0) s.moving = parse_number(f[static_cast<std::size_t>(cm)], where, "moving") != 0.0;
+    if (cm >= 0)
+      s.moving = parse_csv_number(f[static_cast<std::size_t>(cm)], where, "moving") != 0.0;
     out.samples.push_back(s);
   }
   if (out.samples.empty()) throw std::runtime_error(name + ": no data rows");
@@ -155,7 +157,7 @@ OrientationScores score_orientation(std::span<const TimedAttitude> estimate,
     }
     const double mean = std::atan2(sn, c);
     s.heading_offset_deg = mean * kRadToDeg;
-    offset = about_vertical(-mean);
+    offset = heading_rotation(-mean);
   }
   double st = 0.0;
   double sh = 0.0;

@@ -18,6 +18,7 @@
 #include "estimators/registry.hpp"
 #include "estimators/replay.hpp"
 #include "rig/analysis/hard_iron.hpp"
+#include "rig/analysis/orientation_scores.hpp"
 #include "rig/analysis/pipeline.hpp"
 #include "rig/analysis/recording_quality.hpp"
 #include "rig/analysis/run_estimators.hpp"
@@ -46,7 +47,23 @@ struct EstimateOptions {
   std::string noise;
   std::optional<double> gyro_range_dps;
   std::string gyro_timing = "interval";
+  std::string truth;
 };
+
+// BROAD's scores of the estimates against a truth CSV (rig evaluate's defaults: moving samples,
+// 1 ms tolerance, no heading offset), in the world frame the truth uses (NED).
+analysis::OrientationScores estimate_truth_scores(
+    const std::string& truth_path, const std::vector<est::EstimateSample>& estimates) {
+  const analysis::AttitudeSeries truth = analysis::read_attitude_csv(truth_path);
+  std::vector<analysis::TimedAttitude> series;
+  series.reserve(estimates.size());
+  for (const est::EstimateSample& e : estimates) series.push_back({ns_to_s(e.t_ns), e.q_wb, true});
+  try {
+    return analysis::score_orientation(series, truth.samples);
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(truth_path + ": " + e.what());
+  }
+}
 
 std::string vec_text(const Vec3& v) {
   return io::format_shortest(v.x()) + "," + io::format_shortest(v.y()) + "," +
@@ -186,6 +203,15 @@ void run_estimate(const EstimateOptions& o) {
   row("flags", static_cast<std::int64_t>(run.diagnostics.sticky_flags));
   row("output",
       o.output + " (" + o.output_frame + ", " + std::to_string(run.estimates.size()) + " rows)");
+  if (!o.truth.empty()) {
+    const analysis::OrientationScores sc = estimate_truth_scores(o.truth, run.estimates);
+    row("truth", o.truth);
+    row("total_deg", sc.total_deg);
+    row("heading_deg", sc.heading_deg);
+    row("inclination_deg", sc.inclination_deg);
+    row("scored_samples", static_cast<std::int64_t>(sc.scored));
+    row("unmatched_samples", static_cast<std::int64_t>(sc.unmatched));
+  }
   table.write(std::cout, format);
 }
 
@@ -231,6 +257,8 @@ void add_estimate_command(CLI::App& app) {
                   "Rotation rate that counts as motion, °/s")
       ->check(finite_in(0.0, 1e4))
       ->capture_default_str();
+  cmd->add_option("--truth", options->truth,
+                  "Truth CSV t_s,qw,qx,qy,qz[,moving] (NED): print BROAD's scores as rig evaluate");
   cmd->add_option("--format", options->format, "Summary format")
       ->check(CLI::IsMember({"table", "csv", "json"}))
       ->capture_default_str();

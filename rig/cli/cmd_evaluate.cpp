@@ -27,16 +27,16 @@ struct EvaluateOptions {
   std::string format = "table";
 };
 
-struct Pair {
+struct ScorePair {
   std::string name;
   fs::path estimate;
   fs::path truth;
 };
 
 // NAME.csv with NAME_truth.csv beside it, sorted by name.
-std::vector<Pair> pairs_in(const fs::path& dir) {
+std::vector<ScorePair> score_pairs_in(const fs::path& dir) {
   if (!fs::is_directory(dir)) throw std::runtime_error(dir.string() + ": not a directory");
-  std::vector<Pair> out;
+  std::vector<ScorePair> out;
   for (const fs::directory_entry& e : fs::directory_iterator(dir)) {
     const std::string f = e.path().filename().string();
     if (!f.ends_with(".csv") || f.ends_with("_truth.csv")) continue;
@@ -44,7 +44,8 @@ std::vector<Pair> pairs_in(const fs::path& dir) {
     const fs::path truth = dir / (name + "_truth.csv");
     if (fs::exists(truth)) out.push_back({name, e.path(), truth});
   }
-  std::sort(out.begin(), out.end(), [](const Pair& a, const Pair& b) { return a.name < b.name; });
+  std::sort(out.begin(), out.end(),
+            [](const ScorePair& a, const ScorePair& b) { return a.name < b.name; });
   if (out.empty()) {
     throw std::runtime_error(dir.string() + ": no pair NAME.csv / NAME_truth.csv in the directory");
   }
@@ -53,14 +54,14 @@ std::vector<Pair> pairs_in(const fs::path& dir) {
 
 void run_evaluate(const EvaluateOptions& o) {
   const io::OutputFormat format = io::parse_output_format(o.format);
-  std::vector<Pair> pairs;
+  std::vector<ScorePair> pairs;
   if (!o.dir.empty()) {
     if (!o.estimate.empty() || !o.truth.empty()) {
       throw std::invalid_argument(
           "--dir scores a directory of pairs; give it without "
           "--estimate/--truth");
     }
-    pairs = pairs_in(o.dir);
+    pairs = score_pairs_in(o.dir);
   } else {
     if (o.estimate.empty() || o.truth.empty()) {
       throw std::invalid_argument("give --estimate and --truth, or --dir");
@@ -80,7 +81,7 @@ void run_evaluate(const EvaluateOptions& o) {
                          {"scored"},
                          {"unmatched"}});
   double sums[4] = {0.0, 0.0, 0.0, 0.0};
-  for (const Pair& p : pairs) {
+  for (const ScorePair& p : pairs) {
     const analysis::AttitudeSeries estimate = analysis::read_attitude_csv(p.estimate);
     const analysis::AttitudeSeries truth = analysis::read_attitude_csv(p.truth);
     if (options.moving_only && !truth.has_moving) {
