@@ -81,9 +81,14 @@ TEST_P(GoldenEstimates, MatchCommittedOutputTo1e12) {
   }
 }
 
+// rcf has no golden file: its regression test is the accuracy test on the real BROAD trials
+// (tests/estimators/test_broad_accuracy.cpp), and one more 0.3 MB file would take tests/data past
+// its 15 MB budget (docs/development.md).
 std::vector<std::string> names() {
   std::vector<std::string> out;
-  for (std::string_view n : est::estimator_names()) out.emplace_back(n);
+  for (std::string_view n : est::estimator_names()) {
+    if (n != "rcf") out.emplace_back(n);
+  }
   return out;
 }
 

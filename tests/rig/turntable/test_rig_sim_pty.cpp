@@ -111,7 +111,7 @@ std::string banner_url(Child& sim, const std::string& device) {
   return url;
 }
 
-std::string run_rig(const std::string& command, const std::string& args) {
+std::string run_rig_command(const std::string& command, const std::string& args) {
   const std::string log = "/tmp/rig_sim_pty_test_" + std::to_string(::getpid());
   const std::string cmd =
       std::string(IMURIG_RIG_EXE) + " " + command + " " + args + " > " + log + " 2>&1";
@@ -128,7 +128,7 @@ std::string run_rig(const std::string& command, const std::string& args) {
 }
 
 std::string run_rig_table(const std::string& args) {
-  return run_rig("table", args);
+  return run_rig_command("table", args);
 }
 
 TEST(RigSimOverPty, DriverTurnsExactlyStopsOnAStallAndRecoversOnlyWhenCleared) {
@@ -213,23 +213,23 @@ TEST(RigSimOverPty, ModuleRecordsAndDownloadsOverItsOwnPty) {
   ASSERT_EQ(url.rfind("serial:///dev/pts/", 0), 0u) << "banner: '" << url << "'";
   const std::string port = "--port '" + url + "' ";
 
-  const std::string id = run_rig("module", port + "identify");
+  const std::string id = run_rig_command("module", port + "identify");
   EXPECT_EQ(id.rfind("exit 0", 0), 0u) << id;
   EXPECT_NE(id.find("protocol_version       1"), std::string::npos) << id;
   EXPECT_NE(id.find("bno055_chip_id         0xa0"), std::string::npos) << id;
 
-  const std::string rec = run_rig("module", port + "record pty1 --duration 1");
+  const std::string rec = run_rig_command("module", port + "record pty1 --duration 1");
   ASSERT_EQ(rec.rfind("exit 0", 0), 0u) << rec;
   std::string status;
   for (int i = 0; i < 100; ++i) {  // until the module says the recording is closed
-    status = run_rig("module", port + "status");
+    status = run_rig_command("module", port + "status");
     if (status.find("state                  idle") != std::string::npos) break;
     std::this_thread::sleep_for(100ms);
   }
   ASSERT_NE(status.find("state                  idle"), std::string::npos) << status;
 
   const std::string out = sd + "/pty1.imr";
-  const std::string pull = run_rig("module", port + "pull pty1 --out " + out);
+  const std::string pull = run_rig_command("module", port + "pull pty1 --out " + out);
   EXPECT_EQ(pull.rfind("exit 0", 0), 0u) << pull;
   EXPECT_NE(pull.find("verified"), std::string::npos) << pull;
   EXPECT_GT(std::filesystem::file_size(out), 512u);
@@ -260,13 +260,13 @@ TEST(RigSimOverPty, SmokeCampaignRunsOverRealSerialPorts) {
     rig_toml << "[turntable]\nport = \"" << table_url << "\"\n[module]\nport = \"" << module_url
              << "\"\n";
   }
-  const std::string out =
-      run_rig("run", "smoke --rig " + (dir / "rig.toml").string() +
-                         " --time-scale 20 --quiet --threads 1 --db " + (dir / "rig.db").string());
+  const std::string out = run_rig_command("run", "smoke --rig " + (dir / "rig.toml").string() +
+                                                     " --time-scale 20 --quiet --threads 1 --db " +
+                                                     (dir / "rig.db").string());
   EXPECT_EQ(out.rfind("exit 0", 0), 0u) << out;
   EXPECT_NE(out.find("complete"), std::string::npos) << out;
   EXPECT_NE(out.find("eskf-lever"), std::string::npos) << out;
-  const std::string status = run_rig("status", "--db " + (dir / "rig.db").string());
+  const std::string status = run_rig_command("status", "--db " + (dir / "rig.db").string());
   EXPECT_NE(status.find("smoke"), std::string::npos) << status;
   EXPECT_NE(status.find("complete"), std::string::npos) << status;
 }
