@@ -173,6 +173,12 @@ void Rcf::reset(const Quat& q_wb, const Vec3& gyro_bias_rad_s) noexcept {
   state_.bias = gyro_bias_rad_s;
   state_.bias_p = Mat3::Identity() * bias_p0_;
   state_.hard_iron = HardIronTracker(params_.hard_iron);
+  // The reference field's norm and dip are the first magnetic reference: the setup knows B0
+  // (the truth's, or the rest phase's), so the heading is corrected from the first samples on
+  // rather than only after a steady field has been seen while turning.
+  const double b0_norm = params_.b0_world_uT.norm();
+  state_.mag_ref_norm = b0_norm;
+  state_.mag_ref_dip = std::asin(params_.b0_world_uT.z() / b0_norm);
   diag_ = Diagnostics{};
 }
 

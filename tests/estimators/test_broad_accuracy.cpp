@@ -28,13 +28,13 @@ struct BroadTrial {
 };
 
 constexpr std::array<BroadTrial, 7> kBroadTrials = {{
-    {"02_undisturbed_slow_rotation_B", 1.38, 1.08},
-    {"07_undisturbed_fast_rotation_B", 1.75, 1.85},
-    {"15_undisturbed_fast_translation_A", 2.31, 2.28},
-    {"21_undisturbed_fast_combined", 4.08, 3.39},
-    {"25_disturbed_tapping_B", 1.62, 1.62},
-    {"29_disturbed_stationary_magnet_B", 2.38, 1.81},
-    {"33_disturbed_attached_magnet_2cm", 3.75, 3.36},
+    {"02_undisturbed_slow_rotation_B", 1.38, 1.12},
+    {"07_undisturbed_fast_rotation_B", 1.75, 1.86},
+    {"15_undisturbed_fast_translation_A", 2.31, 2.53},
+    {"21_undisturbed_fast_combined", 4.08, 3.44},
+    {"25_disturbed_tapping_B", 1.62, 1.71},
+    {"29_disturbed_stationary_magnet_B", 2.38, 1.58},
+    {"33_disturbed_attached_magnet_2cm", 3.75, 1.90},
 }};
 
 analysis::OrientationScores score_broad_trial(const std::string& name) {

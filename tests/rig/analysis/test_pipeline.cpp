@@ -80,7 +80,7 @@ TEST(Pipeline, EqualsTheDirectEstimatorAndMetricsChain) {
     EXPECT_EQ(r.analyses[i].params_fingerprint,
               est::params_fingerprint(runs[i].estimator, config.setup));
     EXPECT_EQ(r.analyses[i].diagnostics.sticky_flags, runs[i].diagnostics.sticky_flags);
-    EXPECT_EQ(r.analyses[i].params.at("acc_sigma").is_number(), true);
+    EXPECT_EQ(r.analyses[i].params.at("gyro_range").is_number(), true);
   }
 
   // The best filter tracks the turning sensor closely.
