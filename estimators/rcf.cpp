@@ -5,6 +5,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "estimators/plausibility.hpp"
+
 namespace imurig::est {
 namespace {
 
@@ -199,6 +201,11 @@ void Rcf::update_gyr(const Vec3& gyr_rad_s, double dt_s) noexcept {
     diag_.raise(kFlagNonFinite);
     return;
   }
+  if (!plausible_gyr(gyr_rad_s)) {
+    ++diag_.rejected_gyr;
+    diag_.raise(kFlagImplausible);
+    return;
+  }
   if (!(dt_s > 0.0) || dt_s > params_.max_dt_s) {  // also NaN
     ++diag_.rejected_gyr;
     diag_.raise(kFlagBadTimeStep);
@@ -254,6 +261,11 @@ void Rcf::update_acc(const Vec3& acc_mps2) noexcept {
   if (!acc_mps2.allFinite()) {
     ++diag_.rejected_acc;
     diag_.raise(kFlagNonFinite);
+    return;
+  }
+  if (!plausible_acc(acc_mps2)) {
+    ++diag_.rejected_acc;
+    diag_.raise(kFlagImplausible);
     return;
   }
   if (acc_mps2.squaredNorm() < 1e-12) {
@@ -394,6 +406,11 @@ void Rcf::update_mag(const Vec3& mag_uT) noexcept {
   if (!mag_uT.allFinite()) {
     ++diag_.rejected_mag;
     diag_.raise(kFlagNonFinite);
+    return;
+  }
+  if (!plausible_mag(mag_uT)) {
+    ++diag_.rejected_mag;
+    diag_.raise(kFlagImplausible);
     return;
   }
   if (mag_uT.squaredNorm() < 1e-12) {

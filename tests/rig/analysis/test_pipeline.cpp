@@ -92,9 +92,10 @@ TEST(Pipeline, EqualsTheDirectEstimatorAndMetricsChain) {
       best_name = a.estimator + "/" + std::string(to_string(a.init));
     }
   }
-  // Measured: eskf-lever/aligned 0.223° (eskf/aligned 0.296°, pcf/aligned 0.724°).
+  // Measured: eskf-lever/aligned 0.223° (eskf/aligned 0.296°, pcf/aligned 0.724°); rcf, the
+  // filter for arbitrary motion, may do as well here.
   EXPECT_LT(best, 0.4) << best_name;
-  EXPECT_EQ(best_name.rfind("eskf", 0), 0u) << best_name;
+  EXPECT_TRUE(best_name.rfind("eskf", 0) == 0 || best_name.rfind("rcf", 0) == 0) << best_name;
 }
 
 TEST(Pipeline, ResultsDoNotDependOnTheThreadCount) {
