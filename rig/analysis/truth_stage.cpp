@@ -29,7 +29,11 @@ TruthStageResult reconstruct_stored_truth(db::Store& store, db::RunId run,
     ImuRecording copy = decoded.imu;
     try {
       const CalibrationResult cal = calibrate_recording(copy, std::nullopt, p);
-      if (cal.hard_iron.applied) truth_options.mag_hard_iron_uT = cal.hard_iron.offset_uT;
+      // Only with a rest at the start, as before the pipeline accepted recordings that start in
+      // motion: the truth's heading at rest needs that rest.
+      if (cal.hard_iron.applied && !cal.starts_in_motion) {
+        truth_options.mag_hard_iron_uT = cal.hard_iron.offset_uT;
+      }
     } catch (const PipelineError&) {
       // No rest or no motion to fit on: the heading is taken from the raw field.
     }

@@ -44,9 +44,10 @@ void BM_RcfPerSampleBroad07(benchmark::State& state) {
     benchmark::DoNotOptimize(filter.attitude());
   }
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * n));
-  state.counters["ns_per_sample"] = benchmark::Counter(
-      static_cast<double>(state.iterations()) * static_cast<double>(n),
-      benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  // Seconds per sample (rate inverted), shown with an SI prefix: 330n is 0.33 µs.
+  state.counters["s_per_sample"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * static_cast<double>(n),
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.SetLabel(rcf_bench_load_average());
 }
 BENCHMARK(BM_RcfPerSampleBroad07)->Unit(benchmark::kMillisecond);
