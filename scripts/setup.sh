@@ -16,6 +16,8 @@ packages=(
   gnuplot-nox sqlite3 chromium
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
+  # unpacks the BROAD trials of tests/data/broad at configure time
+  xz-utils
   # the Python module (python/, docs/python.md) and its test with the system python3
   pybind11-dev python3-dev python3-numpy
   # Cortex-M3: the compile check of firmware-protocol/ and the QEMU image (linked with
