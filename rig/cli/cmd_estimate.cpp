@@ -259,9 +259,7 @@ void add_estimate_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--truth", options->truth,
                   "Truth CSV t_s,qw,qx,qy,qz[,moving] (NED): print BROAD's scores as rig evaluate");
-  cmd->add_option("--format", options->format, "Summary format")
-      ->check(CLI::IsMember({"table", "csv", "json"}))
-      ->capture_default_str();
+  add_format_option(cmd, options->format, "Summary format");
   cmd->add_option("--noise", options->noise,
                   "Noise model (Kalibr imu.yaml or noise.json from `rig allan`) for the filter's "
                   "gyro_noise, gyro_bias_walk and acc_sigma; --param overrides it");

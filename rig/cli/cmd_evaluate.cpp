@@ -130,9 +130,7 @@ void add_evaluate_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_flag("--remove-heading-offset", options->remove_heading_offset,
                 "Remove the constant (circular mean) heading error first; off as in BROAD");
-  cmd->add_option("--format", options->format, "Output format")
-      ->check(CLI::IsMember({"table", "csv", "json"}))
-      ->capture_default_str();
+  add_format_option(cmd, options->format, "Output format");
   cmd->callback([options] { run_evaluate(*options); });
 }
 
