@@ -5,6 +5,7 @@
 #include "estimators/registry.hpp"
 #include "python/bindings.hpp"
 #include "python/numpy_arrays.hpp"
+#include "rig/analysis/estimate_recording.hpp"
 #include "rig/analysis/run_estimators.hpp"
 
 namespace imurig::python {
@@ -39,6 +40,57 @@ py::dict run_estimator_arrays(const std::string& estimator, const DoubleArray& g
                           run.initial.gyro_bias_rad_s.z()};
   out["gaps"] = run.replay.gaps;
   out["saturated_gyr"] = run.diagnostics.saturated_gyr;
+  return out;
+}
+
+std::vector<double> components(const Vec3& v) {
+  return {v.x(), v.y(), v.z()};
+}
+
+// `rig estimate` on arrays: the same calibration and run (rig/analysis/estimate_recording.hpp).
+py::dict estimate_arrays(const std::string& estimator, const DoubleArray& gyr_t_s,
+                         const DoubleArray& gyr, const DoubleArray& acc_t_s, const DoubleArray& acc,
+                         const py::object& mag_t_s, const py::object& mag, const std::string& init,
+                         const py::dict& params, const py::object& gyro_range_dps,
+                         const py::object& b0_world_uT, double init_window_s,
+                         double motion_threshold_dps, bool hard_iron,
+                         const std::string& gyro_timing) {
+  ImuRecording recording = recording_from_arrays(gyr_t_s, gyr, acc_t_s, acc, mag_t_s, mag);
+  analysis::EstimateRequest request;
+  request.estimator = estimator;
+  request.init = analysis::parse_init_mode(init);
+  for (const auto& [key, value] : params) {  // in the dict's order, as --param in the CLI's
+    request.overrides.emplace_back(py::str(key), py::str(value));
+  }
+  if (!gyro_range_dps.is_none()) request.gyro_range_dps = gyro_range_dps.cast<double>();
+  if (!b0_world_uT.is_none()) {
+    const auto b0 = b0_world_uT.cast<std::vector<double>>();
+    if (b0.size() != 3) throw py::value_error("b0_world_uT: expected three values N, E, D in µT");
+    request.b0_world_uT = Vec3(b0[0], b0[1], b0[2]);
+  }
+  request.init_window_s = init_window_s;
+  request.motion_threshold_dps = motion_threshold_dps;
+  request.hard_iron = hard_iron;
+  if (gyro_timing != "interval" && gyro_timing != "hold") {
+    throw py::value_error("gyro_timing '" + gyro_timing + "': expected 'interval' or 'hold'");
+  }
+  request.gyro_timing = gyro_timing == "interval" ? est::GyroTiming::kIntervalEndingAtSample
+                                                  : est::GyroTiming::kHoldFromSample;
+  const analysis::EstimateOutcome outcome = analysis::estimate_recording(recording, request);
+  py::dict out = estimates_to_dict(outcome.run.estimates);
+  const analysis::CalibrationResult& cal = outcome.calibration;
+  py::dict calibration;
+  calibration["b0_world_uT"] = components(outcome.setup.b0_world_uT);
+  calibration["initial_gyro_bias_rad_s"] = components(outcome.run.initial.gyro_bias_rad_s);
+  calibration["starts_in_motion"] = cal.starts_in_motion;
+  calibration["rest_window_s"] = cal.rest_window_s;
+  calibration["init_window_s"] = cal.init_window_s;
+  calibration["hard_iron_uT"] =
+      cal.hard_iron.applied ? py::cast(components(cal.hard_iron.offset_uT)) : py::none();
+  calibration["hard_iron_reason"] = cal.hard_iron.reason;
+  out["calibration"] = calibration;
+  out["saturated_gyr"] = outcome.run.diagnostics.saturated_gyr;
+  out["gaps"] = outcome.run.replay.gaps;
   return out;
 }
 
@@ -101,6 +153,16 @@ void bind_estimators(py::module_& m) {
         "Runs one estimator on a calibrated recording (each sensor on its own clock: times in s, "
         "gyro rad/s, accelerometer m/s², magnetometer µT, sensor frame), initialised over the "
         "first init_window_s seconds. No calibration step: see estimate() for rig estimate's.");
+  m.def("estimate", &estimate_arrays, py::arg("estimator"), py::arg("gyr_t_s"), py::arg("gyr"),
+        py::arg("acc_t_s"), py::arg("acc"), py::arg("mag_t_s") = py::none(),
+        py::arg("mag") = py::none(), py::arg("init") = "aligned", py::arg("params") = py::dict(),
+        py::arg("gyro_range_dps") = py::none(), py::arg("b0_world_uT") = py::none(),
+        py::arg("init_window_s") = 60.0, py::arg("motion_threshold_dps") = 5.0,
+        py::arg("hard_iron") = true, py::arg("gyro_timing") = "interval",
+        "What `rig estimate` does, on arrays: the calibration of `rig analyze` (rest or quietest "
+        "still window, gyro bias, hard iron for one-axis motion, b0), then the estimator. Returns "
+        "the estimates (t_s, t_ns, q_wb, gyro_bias, flags) and the calibration it applied; equal "
+        "to `rig estimate --output`'s, bit for bit.");
   m.def("error_angles", &error_angles, py::arg("q_true"), py::arg("q_est"),
         "Per-sample total, heading and inclination error (degrees) of q_est against q_true "
         "(both body → world, w, x, y, z).");

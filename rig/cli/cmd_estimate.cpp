@@ -17,6 +17,7 @@
 #include "estimators/plausibility.hpp"
 #include "estimators/registry.hpp"
 #include "estimators/replay.hpp"
+#include "rig/analysis/estimate_recording.hpp"
 #include "rig/analysis/hard_iron.hpp"
 #include "rig/analysis/orientation_scores.hpp"
 #include "rig/analysis/pipeline.hpp"
@@ -96,24 +97,6 @@ auto naming_input(const std::string& input, F f) -> decltype(f()) {
   }
 }
 
-// The gyro range for a CSV recording: --gyro-range-dps when given; else unknown, and nothing is
-// clipped (a CSV from elsewhere carries no range; samples beyond any MEMS gyro are still refused
-// by the plausibility screen). Put before the --param overrides, so an explicit
-// `--param gyro_range=R` (rad/s) given as well wins.
-std::string gyro_range_rad_s(const EstimateOptions& o) {
-  if (o.gyro_range_dps) return io::format_shortest(*o.gyro_range_dps * kDegToRad);
-  return io::format_shortest(est::kMaxPlausibleGyrRadS);
-}
-
-analysis::PipelineOptions calibration_options(const EstimateOptions& o) {
-  analysis::PipelineOptions p;
-  p.init_window_s = o.init_window_s;
-  p.motion_threshold_dps = o.motion_threshold_dps;
-  p.hard_iron = o.hard_iron == "auto";
-  if (!o.b0.empty()) p.b0_world_uT = Vec3(o.b0[0], o.b0[1], o.b0[2]);
-  return p;
-}
-
 void run_estimate(const EstimateOptions& o) {
   const io::OutputFormat format = io::parse_output_format(o.format);
   ImuRecording recording = io::read_recording_csv(o.input);
@@ -125,27 +108,35 @@ void run_estimate(const EstimateOptions& o) {
     throw std::runtime_error(o.input +
                              ": has no accelerometer samples; every estimator needs them");
   }
-  est::EstimatorSetup setup;
+  analysis::EstimateRequest request;
+  request.estimator = o.estimator;
+  request.init = analysis::parse_init_mode(o.init);
   if (!o.noise.empty()) {
     if (!est::is_estimator_name(o.estimator)) est::make_estimator(o.estimator);  // names the set
-    setup.overrides = noise_overrides(io::read_noise_model(o.noise), o.estimator);
+    request.overrides = noise_overrides(io::read_noise_model(o.noise), o.estimator);
   }
-  const std::size_t noise_keys = setup.overrides.size();
-  setup.overrides.emplace_back("gyro_range", gyro_range_rad_s(o));
+  const std::size_t noise_keys = request.overrides.size();
   for (const std::string& p : o.params) {
     const std::size_t eq = p.find('=');
     if (eq == std::string::npos || eq == 0) {
       throw std::invalid_argument("--param '" + p + "': expected key=value");
     }
-    setup.overrides.emplace_back(p.substr(0, eq), p.substr(eq + 1));
+    request.overrides.emplace_back(p.substr(0, eq), p.substr(eq + 1));
   }
-  est::make_estimator(o.estimator, setup);  // unknown names and parameters before any work
-
-  // The calibration of `rig analyze` (rig/analysis/pipeline.hpp): rest window, gyro bias, hard
-  // iron, b0. Its errors name the input file.
-  const analysis::CalibrationResult cal = naming_input(o.input, [&] {
-    return analysis::calibrate_recording(recording, std::nullopt, calibration_options(o));
-  });
+  request.gyro_range_dps = o.gyro_range_dps;
+  if (!o.b0.empty()) request.b0_world_uT = Vec3(o.b0[0], o.b0[1], o.b0[2]);
+  request.init_window_s = o.init_window_s;
+  request.motion_threshold_dps = o.motion_threshold_dps;
+  request.hard_iron = o.hard_iron == "auto";
+  request.gyro_timing = o.gyro_timing == "interval" ? est::GyroTiming::kIntervalEndingAtSample
+                                                    : est::GyroTiming::kHoldFromSample;
+  // The calibration of `rig analyze` (rig/analysis/pipeline.hpp) and the run, shared with the
+  // Python module (rig/analysis/estimate_recording.hpp). Its errors name the input file.
+  const analysis::EstimateOutcome outcome =
+      naming_input(o.input, [&] { return analysis::estimate_recording(recording, request); });
+  const analysis::CalibrationResult& cal = outcome.calibration;
+  const analysis::EstimatorRun& run = outcome.run;
+  const est::EstimatorSetup& setup = outcome.setup;
   for (const std::string& w : analysis::recording_quality_warnings(cal.plausibility, cal.timing)) {
     std::cerr << "warning: " << o.input << ": " << w << "\n";
   }
@@ -154,15 +145,6 @@ void run_estimate(const EstimateOptions& o) {
               << ": no rest at the start; initialised from the first samples, gyro bias: "
               << (cal.gyro_bias.ok() ? "quietest still window" : cal.gyro_bias.message) << "\n";
   }
-  setup.b0_world_uT = cal.b0_world_uT;
-  analysis::RunStart start;
-  start.gyro_bias_rad_s = cal.gyro_bias.gyro_bias_rad_s;
-  start.replay.gyro_timing = o.gyro_timing == "interval" ? est::GyroTiming::kIntervalEndingAtSample
-                                                         : est::GyroTiming::kHoldFromSample;
-  const analysis::EstimatorRun run = naming_input(o.input, [&] {
-    return analysis::run_estimator(recording, o.estimator, analysis::parse_init_mode(o.init), setup,
-                                   cal.init_window_s, start);
-  });
   const est::PlausibilityReport& plausibility = cal.plausibility;
   const analysis::HardIronEstimate& hard_iron = cal.hard_iron;
   const double window_s = cal.rest_window_s;
@@ -186,7 +168,7 @@ void run_estimate(const EstimateOptions& o) {
   if (!o.noise.empty()) {
     std::string applied;
     for (std::size_t i = 0; i < noise_keys; ++i) {
-      const auto& [key, value] = setup.overrides[i];
+      const auto& [key, value] = request.overrides[i];
       applied += (applied.empty() ? "" : "; ") + key + "=" + value;
     }
     row("noise_model", o.noise + ": " + applied + (o.params.empty() ? "" : " (then --param)"));

@@ -4,6 +4,7 @@ module's build folder on PYTHONPATH and IMURIG_RIG_EXE naming the `rig` of the s
 
 import csv
 import json
+import lzma
 import math
 import os
 import subprocess
@@ -23,6 +24,7 @@ except ImportError as error:
         + str(error)) from error
 
 RIG = os.environ["IMURIG_RIG_EXE"]
+BROAD = os.path.join(os.path.dirname(__file__), "..", "data", "broad")
 
 
 def rig(*args):
@@ -90,6 +92,33 @@ class ModuleTest(Scratch):
         with self.assertRaisesRegex(ValueError, "acc"):
             imurig.run_estimator("pcf", np.zeros(3), np.zeros((3, 3)), np.zeros(3),
                                  np.zeros((2, 3)))
+
+
+class EstimateTest(Scratch):
+    def test_estimate_equals_rig_estimate_bit_for_bit_on_a_real_recording(self):
+        # A BROAD trial (tests/data/broad/README.md): hand-held 9-axis IMU, its own clocks.
+        record = os.path.join(self.dir, "trial.csv")
+        with lzma.open(os.path.join(BROAD, "02_undisturbed_slow_rotation_B.csv.xz")) as f, \
+                open(record, "wb") as out:
+            out.write(f.read())
+        cli_out = os.path.join(self.dir, "q.csv")
+        rig("estimate", "--input", record, "--estimator", "rcf", "--output", cli_out)
+        with open(cli_out, newline="") as f:
+            rows = list(csv.DictReader(f))
+
+        s = read_samples_csv(record)
+        py = imurig.estimate("rcf", s["gyr"][0], s["gyr"][1], s["acc"][0], s["acc"][1],
+                             s["mag"][0], s["mag"][1])
+        self.assertEqual(len(rows), len(py["t_s"]))
+        self.assertEqual([float(r["t_s"]) for r in rows], list(py["t_s"]))
+        for column, k in (("qw", 0), ("qx", 1), ("qy", 2), ("qz", 3)):
+            self.assertEqual([float(r[column]) for r in rows], list(py["q_wb"][:, k]), column)
+        self.assertEqual(len(py["calibration"]["b0_world_uT"]), 3)
+
+    def test_unknown_parameters_are_refused_before_any_work(self):
+        with self.assertRaisesRegex(ValueError, "no_such_key"):
+            imurig.estimate("rcf", np.arange(3) * 0.01, np.zeros((3, 3)), np.arange(3) * 0.01,
+                            np.tile([0.0, 0.0, -9.81], (3, 1)), params={"no_such_key": "1"})
 
 
 class AllanTest(Scratch):
