@@ -115,7 +115,7 @@ TEST(CliCalibrate, MagRefusalsFailWithTheirReason) {
   const fs::path arc = write_rotation("arc.csv", 10.0, 20.0 / 360.0, false, 4);
   const fs::path out = ::imurig::test::scratch_dir("rig_cli_calibrate") / "arc_out";
   const RigResult r = run_rig("calibrate mag --input " + arc.string() + " --out " + out.string());
-  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.exit_code, 3);
   EXPECT_NE(r.err.find("short_arc"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("covered arc"), std::string::npos) << r.err;
   EXPECT_NE(r.out.find("status"), std::string::npos);  // metrics still printed
@@ -125,12 +125,12 @@ TEST(CliCalibrate, MagRefusalsFailWithTheirReason) {
   // The 3-D fit on one rotation: planar.
   const fs::path rot = write_rotation("rot3.csv", 90.0, 5.0, false, 5);
   const RigResult p = run_rig("calibrate mag --fit ellipsoid --input " + rot.string());
-  EXPECT_EQ(p.exit_code, 2);
+  EXPECT_EQ(p.exit_code, 3);
   EXPECT_NE(p.err.find("planar"), std::string::npos) << p.err;
   // A radius far from the expected field.
   const RigResult m =
       run_rig("calibrate mag --input " + rot.string() + " --expected-horizontal-ut 30");
-  EXPECT_EQ(m.exit_code, 2);
+  EXPECT_EQ(m.exit_code, 3);
   EXPECT_NE(m.err.find("radius_mismatch"), std::string::npos) << m.err;
   // Static data: no rotation to fit.
   const fs::path still = write_rotation("still.csv", 90.0, 0.0001, false, 6);
@@ -223,11 +223,11 @@ TEST(CliCalibrate, BiasFromTheFirstSixtySecondsAndFromRestPhases) {
   EXPECT_EQ(nlohmann::json::parse(a.out)["intervals"].size(), 2u);
   // A first window that runs into the rotation is refused.
   const RigResult longer = run_rig("calibrate bias --window-s 80 --input " + csv.string());
-  EXPECT_EQ(longer.exit_code, 2);
+  EXPECT_EQ(longer.exit_code, 3);
   EXPECT_NE(longer.err.find("not_at_rest"), std::string::npos) << longer.err;
   // Chip up assumed, but told the sensor reads −g on z: mounting mismatch.
   const RigResult mount = run_rig("calibrate bias --acc-rest 0,0,-9.81 --input " + csv.string());
-  EXPECT_EQ(mount.exit_code, 2);
+  EXPECT_EQ(mount.exit_code, 3);
   EXPECT_NE(mount.err.find("mounting_mismatch"), std::string::npos) << mount.err;
 }
 

@@ -36,7 +36,7 @@ TEST(DataSafetySdCard, RunRefusesAFolderOfTheUsersAndLeavesItAlone) {
   const fs::path v = users_folder(dir);
   const auto before = tree_of(v);
   const RigResult r = run_rig(smoke_run(dir / "v.db", "--sd-dir " + v.string()));
-  EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
+  EXPECT_EQ(r.exit_code, 3) << r.out << r.err;
   EXPECT_TRUE(contains(r.err, "--sd-dir " + v.string() + ": not a simulated SD card")) << r.err;
   EXPECT_TRUE(contains(r.err, "notes.txt")) << r.err;  // the first entry that is not the card's
   expect_all_survive(before, v);
@@ -48,7 +48,7 @@ TEST(DataSafetySdCard, RunRefusesAFileAsTheCard) {
   const fs::path dir = scratch_dir("sd_file");
   write_all(dir / "card", "a file, not a folder\n");
   const RigResult r = run_rig(smoke_run(dir / "v.db", "--sd-dir " + (dir / "card").string()));
-  EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
+  EXPECT_EQ(r.exit_code, 3) << r.out << r.err;
   EXPECT_TRUE(contains(r.err, (dir / "card").string() + ": exists and is not a directory"))
       << r.err;
   EXPECT_TRUE(fs::is_regular_file(dir / "card"));
@@ -60,7 +60,7 @@ TEST(DataSafetySdCard, TheDefaultCardBesideTheDatabaseIsCheckedToo) {
   fs::create_directories(dir / "v.db.sim-sd");
   write_all(dir / "v.db.sim-sd" / "notes.txt", "mine\n");
   const RigResult r = run_rig(smoke_run(dir / "v.db", ""));
-  EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
+  EXPECT_EQ(r.exit_code, 3) << r.out << r.err;
   EXPECT_TRUE(contains(r.err, (dir / "v.db.sim-sd").string())) << r.err;
   EXPECT_EQ(slurp(dir / "v.db.sim-sd" / "notes.txt"), "mine\n");
 }
@@ -114,7 +114,7 @@ TEST(DataSafetySdCard, ResumeRefusesAFolderOfTheUsers) {
   const auto before = tree_of(v);
   const RigResult r =
       run_rig("resume --sim --quiet --db " + db_path.string() + " --sd-dir " + v.string());
-  EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
+  EXPECT_EQ(r.exit_code, 3) << r.out << r.err;
   EXPECT_TRUE(contains(r.err, "--sd-dir " + v.string() + ": not a simulated SD card")) << r.err;
   expect_all_survive(before, v);
 }
@@ -124,7 +124,7 @@ TEST(DataSafetySdCard, RigSimRefusesAFolderOfTheUsers) {
   const fs::path v = users_folder(dir);
   const auto before = tree_of(v);
   const RigResult r = run_rig("sim --duration 1 --sd-dir " + v.string(), "timeout 60");
-  EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
+  EXPECT_EQ(r.exit_code, 3) << r.out << r.err;
   EXPECT_TRUE(contains(r.err, "--sd-dir " + v.string() + ": not a simulated SD card")) << r.err;
   expect_all_survive(before, v);
 }
@@ -134,7 +134,7 @@ TEST(DataSafetySdCard, RigModuleRefusesAFolderOfTheUsers) {
   const fs::path v = users_folder(dir);
   const auto before = tree_of(v);
   const RigResult r = run_rig("module --port sim: --sim-dir " + v.string() + " list");
-  EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
+  EXPECT_EQ(r.exit_code, 3) << r.out << r.err;
   EXPECT_TRUE(contains(r.err, "--sim-dir " + v.string() + ": not a simulated SD card")) << r.err;
   expect_all_survive(before, v);
 }
@@ -171,7 +171,7 @@ TEST(DataSafetyOut, ExportWithoutForceRefusesAFolderWithFiles) {
   const auto before = tree_of(v);
   const RigResult r =
       run_rig("export run last --db " + smoke_database().string() + " --out " + v.string());
-  EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
+  EXPECT_EQ(r.exit_code, 3) << r.out << r.err;
   EXPECT_TRUE(contains(r.err, "--out " + v.string() + ": directory is not empty")) << r.err;
   expect_all_survive(before, v);
   EXPECT_EQ(tree_of(v).size(), before.size());
@@ -199,7 +199,7 @@ TEST(DataSafetyOut, ExportWithForceNeverReplacesAFileItDidNotWrite) {
   const auto before = tree_of(v);
   const RigResult r =
       run_rig("export run last --force --db " + smoke_database().string() + " --out " + v.string());
-  EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
+  EXPECT_EQ(r.exit_code, 3) << r.out << r.err;
   EXPECT_TRUE(contains(r.err, "run.json exists and was not written by rig export")) << r.err;
   expect_all_survive(before, v);
 }
@@ -220,7 +220,7 @@ TEST(DataSafetyOut, ExportToAFileIsRefused) {
   write_all(dir / "out", "mine\n");
   const RigResult r = run_rig("export run last --db " + smoke_database().string() + " --out " +
                               (dir / "out").string());
-  EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
+  EXPECT_EQ(r.exit_code, 3) << r.out << r.err;
   EXPECT_TRUE(contains(r.err, "exists and is not a directory")) << r.err;
   EXPECT_EQ(slurp(dir / "out"), "mine\n");
 }
@@ -231,7 +231,7 @@ TEST(DataSafetyOut, ReportRefusesAFolderOfTheUsers) {
   const auto before = tree_of(v);
   const RigResult r =
       run_rig("report last --threads 1 --db " + smoke_database().string() + " --out " + v.string());
-  EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
+  EXPECT_EQ(r.exit_code, 3) << r.out << r.err;
   EXPECT_TRUE(contains(r.err, "--out " + v.string() + ": the directory is not empty")) << r.err;
   expect_all_survive(before, v);
   EXPECT_EQ(tree_of(v).size(), before.size());
@@ -257,7 +257,7 @@ TEST(DataSafetyOut, CalibrateRefusesAFolderOfTheUsers) {
   const auto before = tree_of(v);
   const RigResult r = run_rig("calibrate bias --input " + corpus("good.csv").string() +
                               " --window-s 1 --out " + v.string());
-  EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
+  EXPECT_EQ(r.exit_code, 3) << r.out << r.err;
   EXPECT_TRUE(contains(r.err, "--out " + v.string() + ": the directory is not empty")) << r.err;
   expect_all_survive(before, v);
   EXPECT_EQ(tree_of(v).size(), before.size());
@@ -267,13 +267,13 @@ TEST(DataSafetyDb, ATextFileGivenAsTheDatabaseIsLeftAlone) {
   const fs::path dir = scratch_dir("db_text");
   write_all(dir / "notes.txt", "not a database\n");
   RigResult r = run_rig(smoke_run(dir / "notes.txt", ""));
-  EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
+  EXPECT_EQ(r.exit_code, 3) << r.out << r.err;
   EXPECT_TRUE(contains(
       r.err, "--db " + (dir / "notes.txt").string() + ": exists and is not an SQLite database"))
       << r.err;
   EXPECT_FALSE(fs::exists(dir / "notes.txt.sim-sd"));  // refused before the card is made
   r = run_rig("import " + corpus("good.csv").string() + " --db " + (dir / "notes.txt").string());
-  EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
+  EXPECT_EQ(r.exit_code, 3) << r.out << r.err;
   r = run_rig("query runs --db " + (dir / "notes.txt").string());
   EXPECT_NE(r.exit_code, 0) << r.out << r.err;
   EXPECT_EQ(slurp(dir / "notes.txt"), "not a database\n");

@@ -54,7 +54,7 @@ TEST(ErrorMessages, InitialisationErrorsNameTheInputFile) {
   for (const char* name : {"one_acc_sample.csv", "zero_acc.csv"}) {
     const RigResult r = run_rig("estimate --estimator eskf --input " + corpus(name).string() +
                                 " --output " + (dir / "q.csv").string());
-    EXPECT_EQ(r.exit_code, 2) << name << r.out << r.err;
+    EXPECT_EQ(r.exit_code, 3) << name << r.out << r.err;
     EXPECT_TRUE(contains(r.err, "rig: error: " + corpus(name).string() + ": ")) << name << r.err;
   }
 }

@@ -58,7 +58,7 @@ TEST(ImportDamage, EveryDamagedRecordingIsRefusedAndNothingIsStored) {
     const fs::path file = dir / (name + ".bin");
     write_all(file, bytes);
     const RigResult r = run_rig("import " + file.string() + " --db " + (dir / "x.db").string());
-    EXPECT_EQ(r.exit_code, 2) << name << ": " << r.out << r.err;
+    EXPECT_EQ(r.exit_code, 3) << name << ": " << r.out << r.err;
     EXPECT_TRUE(contains(r.err, file.string() + ": ")) << name << r.err;
     EXPECT_TRUE(contains(r.err, "nothing stored")) << name << r.err;
     EXPECT_TRUE(contains(r.err, "damaged") || contains(r.err, "does not decode") ||
@@ -96,7 +96,7 @@ TEST(ImportDamage, AOneRowCsvIsRefused) {
   const fs::path dir = scratch_dir("csv_one_row");
   const RigResult r =
       run_rig("import " + corpus("one_row.csv").string() + " --db " + (dir / "x.db").string());
-  EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
+  EXPECT_EQ(r.exit_code, 3) << r.out << r.err;
   EXPECT_TRUE(contains(r.err, corpus("one_row.csv").string() +
                                   ": 1 gyro sample; a recording needs at least 2 gyro samples"))
       << r.err;

@@ -118,7 +118,7 @@ TEST(InputLimits, RunOnADeviceEndsAtOnce) {
   const fs::path dir = scratch_dir("run_dev");
   const RigResult r =
       run_rig("run /dev/zero --sim --quiet --db " + (dir / "x.db").string(), "timeout 60");
-  EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
+  EXPECT_EQ(r.exit_code, 3) << r.out << r.err;
   EXPECT_TRUE(contains(r.err, "rig: error: /dev/zero: not a regular file")) << r.err;
   EXPECT_FALSE(fs::exists(dir / "x.db"));
 }

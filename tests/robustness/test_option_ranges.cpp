@@ -57,7 +57,7 @@ TEST(OptionRanges, AFaultNamingARunTheCampaignDoesNotHaveIsRefused) {
   const fs::path dir = scratch_dir("faults_table4");
   const RigResult r = run_rig("run table4 --sim --quiet --faults link-loss:2,stall:9 --db " +
                               (dir / "x.db").string());
-  EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
+  EXPECT_EQ(r.exit_code, 3) << r.out << r.err;
   EXPECT_TRUE(contains(r.err, "names run 9, but campaign")) << r.err;
   EXPECT_TRUE(contains(r.err, "has 5 runs (1 to 5)")) << r.err;
 }

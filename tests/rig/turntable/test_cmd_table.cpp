@@ -74,17 +74,17 @@ TEST(CmdTable, TurnsExactRevolutionsAndHomes) {
 
 TEST(CmdTable, ReportsLimitsFaultsAndBadOptions) {
   CliRun r = rig_table("--port 'sim:zaber?maxspeed_dps=270' rate 300");
-  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.exit_code, 3);
   EXPECT_NE(r.output.find("exceeds the stage's maxspeed 270.000 °/s"), std::string::npos)
       << r.output;
   r = rig_table("--port 'sim:zaber?stall_at_s=1' turn 2 --rate 90");
-  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.exit_code, 3);
   EXPECT_NE(r.output.find("stall detected"), std::string::npos) << r.output;
   r = rig_table("--port 'sim:zaber?bogus=1' pos");
-  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.exit_code, 3);
   EXPECT_NE(r.output.find("option 'bogus' unknown"), std::string::npos) << r.output;
   r = rig_table("--port sim:module pos");
-  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.exit_code, 3);
   EXPECT_NE(r.output.find("not a turntable simulator"), std::string::npos) << r.output;
 }
 
@@ -104,7 +104,7 @@ TEST(CmdTable, TakesTheStageFromTheRigConfigurationFile) {
   EXPECT_NE(r.output.find("1536000 microsteps/turn"), std::string::npos) << r.output;
   fs::remove(config);
   r = rig_table("--config /nonexistent/rig.yaml pos");
-  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.exit_code, 3);
   EXPECT_NE(r.output.find("/nonexistent/rig.yaml: cannot open"), std::string::npos) << r.output;
 }
 
