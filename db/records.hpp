@@ -124,9 +124,11 @@ struct NewRecording {
   RecordingSource source = RecordingSource::kDownload;
   std::string file_name{};  // on the module's SD card, or the imported file
   nlohmann::json decode_summary = nlohmann::json::object();  // sample counts, span, gaps, errors
-  /// When set (the CRC the module or the importer reported), the store refuses bytes whose
-  /// CRC-32 differs: a corrupt download is never recorded as good.
-  std::optional<std::uint32_t> expected_crc32{};
+  /// When set (the file check value of the module's listing: CRC-32C of the whole file,
+  /// PROTOCOL.md §3.10), the store refuses bytes whose CRC-32C differs: a corrupt download is
+  /// never recorded as good. Not the `crc32` column, which is a plain CRC-32 (a duplicate
+  /// pre-filter) and cannot tell a file assembled from valid blocks of another recording.
+  std::optional<std::uint32_t> expected_crc32c{};
   /// The host's log of the run (rig/campaign/capture_log.hpp), stored with the bytes in the same
   /// transaction; empty: none (imports, simulations without a rig).
   std::span<const std::uint8_t> rig_log{};

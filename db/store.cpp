@@ -18,6 +18,7 @@
 #include "db/uuid.hpp"
 #include "estimators/types.hpp"
 #include "firmware-protocol/crc32.hpp"
+#include "firmware-protocol/crc32c.hpp"
 
 namespace imurig::db {
 namespace {
@@ -381,11 +382,14 @@ void Store::mark_run_started(RunId id, const DeviceIdentity& devices) {
 void Store::store_recording(RunId id, const NewRecording& rec) {
   constexpr std::string_view kStage = "store_recording";
   const std::uint32_t crc = fw::crc32(rec.bytes);
-  if (rec.expected_crc32 && *rec.expected_crc32 != crc) {
-    throw StoreError(
-        fmt::format("{}: run {}: CRC-32 of the {} bytes is {:08x}, the source "
-                    "reported {:08x}; not stored",
-                    kStage, id, rec.bytes.size(), crc, *rec.expected_crc32));
+  if (rec.expected_crc32c) {
+    const std::uint32_t check = fw::crc32c(rec.bytes);
+    if (check != *rec.expected_crc32c) {
+      throw StoreError(fmt::format(
+          "{}: run {}: '{}': CRC-32C of the {} bytes is {:08x}, the module listed {:08x}; not "
+          "stored",
+          kStage, id, rec.file_name, rec.bytes.size(), check, *rec.expected_crc32c));
+    }
   }
   in_stage(db_, kStage, [&] {
     const RunRecord r = require_run(id, kStage);

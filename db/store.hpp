@@ -63,8 +63,8 @@ class Store {
 
   /// pending → running; records the devices the run is made with and started_at.
   void mark_run_started(RunId run, const DeviceIdentity& devices);
-  /// running → recorded, with the bytes, their size and CRC-32 (computed here; checked against
-  /// expected_crc32 when given).
+  /// running → recorded, with the bytes, their size and CRC-32 (computed here). The bytes are
+  /// checked against expected_crc32c (the module's file check value) when given.
   void store_recording(RunId run, const NewRecording& recording);
   /// Truth of a run with a recording; status unchanged. Returns the truth id analyses refer to.
   TruthId store_truth(RunId run, const NewTruth& truth);

@@ -148,7 +148,7 @@ void fields(Io& io, RecordingInfo& m) {
   io.u32(m.size_bytes);
   io.u32(m.imu_samples);
   io.u32(m.mag_samples);
-  io.u32(m.crc32);
+  io.u32(m.crc32c);
   io.flags(m.flags, kRecordingFlagsKnown);
 }
 

@@ -74,13 +74,14 @@ enum class ModuleState : std::uint8_t {
 inline constexpr std::uint8_t kRecordingActive = 0x01;       // being written: size/CRC change
 inline constexpr std::uint8_t kRecordingInterrupted = 0x02;  // never closed (power loss), recovered
 
-/// One recording as the module lists it. crc32 covers the whole file (all `size_bytes` bytes).
+/// One recording as the module lists it. crc32c is the file check value: CRC-32C of the whole file
+/// (all `size_bytes` bytes; PROTOCOL.md §3.10 says why not a CRC-32).
 struct RecordingInfo {
   RecordingName name;
   std::uint32_t size_bytes = 0;
   std::uint32_t imu_samples = 0;
   std::uint32_t mag_samples = 0;
-  std::uint32_t crc32 = 0;
+  std::uint32_t crc32c = 0;
   std::uint8_t flags = 0;
   bool operator==(const RecordingInfo&) const = default;
 };

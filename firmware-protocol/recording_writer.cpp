@@ -3,6 +3,7 @@
 #include <array>
 
 #include "firmware-protocol/crc32.hpp"
+#include "firmware-protocol/crc32c.hpp"
 
 namespace imurig::fw::rec {
 
@@ -59,7 +60,7 @@ void RecordingWriter::seal_open(std::uint16_t flags) {
   info.data_length = static_cast<std::uint16_t>(used_);
   info.flags = flags;
   seal_block(block, info);
-  stats_.file_crc32 = crc32(block, stats_.file_crc32);
+  stats_.file_crc32c = crc32c(block, stats_.file_crc32c);
   stats_.blocks_sealed = sequence + 1;
   stats_.file_size = stats_.blocks_sealed * static_cast<std::uint32_t>(kBlockSize);
   open_ = false;

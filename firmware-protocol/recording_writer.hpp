@@ -30,7 +30,7 @@ struct WriterStats {
   std::uint32_t dropped_other = 0;
   std::uint32_t blocks_sealed = 0;  // including the header block
   std::uint32_t file_size = 0;      // bytes of sealed blocks
-  std::uint32_t file_crc32 = 0;     // CRC-32 of the sealed blocks, in file order
+  std::uint32_t file_crc32c = 0;    // CRC-32C of the sealed blocks, in file order (§3.10)
 };
 
 class RecordingWriter {

@@ -3,6 +3,7 @@
 #include <type_traits>
 
 #include "firmware-protocol/crc32.hpp"
+#include "firmware-protocol/crc32c.hpp"
 #include "firmware-protocol/firmware/bno055_registers.hpp"
 #include "firmware-protocol/firmware/ticks.hpp"
 
@@ -313,7 +314,7 @@ void Module::step_recover() {
     const auto part = std::span<const std::uint8_t>(block_).subspan(i, n);
     const std::uint32_t ok_before = recover_reader_->report().blocks_ok;
     recover_reader_->feed(part);
-    recover_crc_ = crc32(part, recover_crc_);
+    recover_crc_ = crc32c(part, recover_crc_);
     recover_pos_ += static_cast<std::uint32_t>(n);
     if (recover_reader_->report().blocks_ok != ok_before) {
       recover_valid_end_ = recover_pos_;
@@ -321,7 +322,7 @@ void Module::step_recover() {
     }
   }
   if (got == ask) return;  // more to read
-  // PROTOCOL.md §7.5: the recording is listed up to its last valid block, with the CRC of what
+  // PROTOCOL.md §7.5: the recording is listed up to its last valid block, with the CRC-32C of what
   // it keeps; torn, stale or erased sectors beyond are not served (the card's file keeps them,
   // the summary's size bounds every download).
   const rec::ReadReport& report = recover_reader_->finish();
@@ -329,7 +330,7 @@ void Module::step_recover() {
   entry.info.size_bytes = recover_valid_end_;
   entry.info.imu_samples = report.imu_records;
   entry.info.mag_samples = report.mag_records;
-  entry.info.crc32 = recover_valid_crc_;
+  entry.info.crc32c = recover_valid_crc_;
   entry.info.flags = complete ? 0 : kRecordingInterrupted;
   entry.summarized = true;
   write_info(entry);
@@ -380,7 +381,7 @@ void Module::step_recording_storage() {
                                                       : ErrorCode::kStorageError);
           return;
         }
-        stored_crc_ = crc32(block, stored_crc_);
+        stored_crc_ = crc32c(block, stored_crc_);
         stored_bytes_ += static_cast<std::uint32_t>(block.size());
         free_bytes_ = free_bytes_ > block.size() ? free_bytes_ - block.size() : 0;
         storage_failed_ = false;
@@ -415,7 +416,7 @@ void Module::step_recording_storage() {
       entry.info.size_bytes = stored_bytes_;
       entry.info.imu_samples = final_stats_.imu_records;
       entry.info.mag_samples = final_stats_.mag_records;
-      entry.info.crc32 = stored_crc_;
+      entry.info.crc32c = stored_crc_;
       entry.info.flags = 0;
       entry.summarized = true;
       rec_phase_ = RecPhase::kWritingInfo;
@@ -520,7 +521,7 @@ RecordingInfo Module::active_info() const {
   info.size_bytes = stored_bytes_;
   info.imu_samples = s.imu_records;
   info.mag_samples = s.mag_records;
-  info.crc32 = stored_crc_;
+  info.crc32c = stored_crc_;
   info.flags = kRecordingActive;
   return info;
 }

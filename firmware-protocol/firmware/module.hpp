@@ -232,7 +232,7 @@ class Module {
   std::uint32_t recover_pos_ = 0;
   std::uint32_t recover_crc_ = 0;
   std::uint32_t recover_valid_end_ = 0;  // end of the last valid block scanned
-  std::uint32_t recover_valid_crc_ = 0;  // CRC-32 of the bytes before it
+  std::uint32_t recover_valid_crc_ = 0;  // CRC-32C of the bytes before it (§3.10)
   std::optional<rec::RecordingReader> recover_reader_;
   std::uint64_t free_bytes_ = 0;
   bool storage_full_ = false;
@@ -249,7 +249,7 @@ class Module {
   std::uint64_t rec_end_us_ = 0;  // 0: no duration
   bool sampler_end_set_ = false;
   std::uint32_t stored_bytes_ = 0;  // appended to the card
-  std::uint32_t stored_crc_ = 0;    // CRC-32 of those bytes
+  std::uint32_t stored_crc_ = 0;    // CRC-32C of those bytes: the file check value (§3.10)
   std::uint32_t synced_bytes_ = 0;
   std::uint32_t last_sync_tick_ = 0;
   bool stop_pending_ = false;  // a Stop request waits for the file to close

@@ -7,7 +7,9 @@ namespace imurig::fw {
 namespace {
 
 constexpr std::array<std::uint8_t, 4> kInfoMagic = {'I', 'M', 'R', 'I'};
-constexpr std::uint8_t kInfoVersion = 1;
+// Version 2: the check value is CRC-32C (PROTOCOL.md §3.10). A version-1 summary (a plain CRC-32)
+// does not decode, so its recording is re-scanned and summarised again.
+constexpr std::uint8_t kInfoVersion = 2;
 constexpr std::size_t kDigits = 7;
 
 hal::FileName numbered_name(std::uint32_t number, std::string_view extension) {
@@ -58,7 +60,7 @@ std::size_t encode_info(const RecordingInfo& info, std::span<std::uint8_t> out) 
   w.u32(info.size_bytes);
   w.u32(info.imu_samples);
   w.u32(info.mag_samples);
-  w.u32(info.crc32);
+  w.u32(info.crc32c);
   w.u8(static_cast<std::uint8_t>(info.name.size()));
   for (char c : info.name.view()) w.u8(static_cast<std::uint8_t>(c));
   if (!w.ok()) return 0;
@@ -79,7 +81,7 @@ bool decode_info(std::span<const std::uint8_t> in, RecordingInfo& info) {
   out.size_bytes = r.u32();
   out.imu_samples = r.u32();
   out.mag_samples = r.u32();
-  out.crc32 = r.u32();
+  out.crc32c = r.u32();
   const std::uint8_t length = r.u8();
   if (length > kMaxNameLength) return false;
   const std::span<const std::uint8_t> chars = r.bytes(length);

@@ -3,9 +3,9 @@
 //   R<nnnnnnn>.IMR  the recording file (recording_format.hpp), exactly what a download delivers;
 //                   its header block carries the recording's name
 //   R<nnnnnnn>.INF  a summary written when the recording is closed (or recovered after a power
-//                   loss): size, sample counts and CRC-32 of the whole .IMR, so listing needs no
-//                   full-file read. Layout (little endian): magic "IMRI", version u8 (1),
-//                   flags u8, size u32, imu u32, mag u32, crc32 u32, name (u8 length + chars),
+//                   loss): size, sample counts and CRC-32C of the whole .IMR, so listing needs no
+//                   full-file read. Layout (little endian): magic "IMRI", version u8 (2),
+//                   flags u8, size u32, imu u32, mag u32, crc32c u32, name (u8 length + chars),
 //                   CRC-32 of everything before it.
 // Freestanding.
 #pragma once

@@ -421,7 +421,7 @@ db::RunStatus CampaignEngine::execute(const db::RunRecord& run, const seq::Campa
   store_.store_recording(run.id, db::NewRecording{.bytes = capture.recording,
                                                   .source = db::RecordingSource::kDownload,
                                                   .file_name = capture.recording_name,
-                                                  .expected_crc32 = capture.info.crc32,
+                                                  .expected_crc32c = capture.info.crc32c,
                                                   .rig_log = log,
                                                   .rig_log_format = std::string(kRigLogFormat)});
   times_.store_recording_s += since(t_store);

@@ -112,7 +112,7 @@ nlohmann::json to_json(const fw::RecordingInfo& r) {
           {"size_bytes", r.size_bytes},
           {"imu_samples", r.imu_samples},
           {"mag_samples", r.mag_samples},
-          {"crc32", fmt::format("{:08x}", r.crc32)},
+          {"crc32c", fmt::format("{:08x}", r.crc32c)},
           {"active", (r.flags & fw::kRecordingActive) != 0},
           {"interrupted", (r.flags & fw::kRecordingInterrupted) != 0}};
 }
@@ -216,13 +216,13 @@ void run_list(const ModuleOptions& options) {
     return;
   }
   std::cout << fmt::format("{:<32} {:>10} {:>9} {:>9} {:>8}  {}\n", "name", "bytes", "imu", "mag",
-                           "crc32", "flags");
+                           "crc32c", "flags");
   for (const auto& r : all) {
     std::string flags;
     if (r.flags & fw::kRecordingActive) flags += "active ";
     if (r.flags & fw::kRecordingInterrupted) flags += "interrupted";
     std::cout << fmt::format("{:<32} {:>10} {:>9} {:>9} {:08x}  {}\n", r.name.view(), r.size_bytes,
-                             r.imu_samples, r.mag_samples, r.crc32, flags);
+                             r.imu_samples, r.mag_samples, r.crc32c, flags);
   }
 }
 
@@ -239,8 +239,8 @@ void run_pull(const ModuleOptions& options) {
   const auto& report = checked(download_recording(*s.client, options.name, options.out, download));
   if (tty) std::cerr << '\n';
   std::cout << fmt::format(
-      "{}: {} bytes, CRC-32 {:08x} verified, {} requests, {:.2f} s{}\n", options.out, report.size,
-      report.crc32, report.requests, report.seconds,
+      "{}: {} bytes, CRC-32C {:08x} verified, {} requests, {:.2f} s{}\n", options.out, report.size,
+      report.crc32c, report.requests, report.seconds,
       report.bytes_resumed ? fmt::format(" (resumed with {} bytes)", report.bytes_resumed) : "");
 }
 
@@ -295,7 +295,7 @@ void add_module_command(CLI::App& app) {
   cmd->add_subcommand("list", "recordings on the module")->callback([options] {
     run_list(*options);
   });
-  auto* pull = cmd->add_subcommand("pull", "download a recording, CRC-verified");
+  auto* pull = cmd->add_subcommand("pull", "download a recording, CRC-32C-verified");
   pull->add_option("name", options->name, "recording name")->required();
   pull->add_option("--out", options->out, "output file")->required();
   pull->callback([options] { run_pull(*options); });

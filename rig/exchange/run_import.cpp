@@ -245,7 +245,8 @@ ImportResult store_import(db::Store& store, const ImportOptions& o, const Prepar
   rec.source = db::RecordingSource::kImport;
   rec.file_name = p.file_name;
   rec.bytes = p.bytes;
-  rec.expected_crc32 = p.crc32;
+  // No expected_crc32c: a card file comes without the module's listing, so the decoder's block
+  // checks (sequence, recording id, CRC) decide whether it is whole.
   rec.format_version = p.format_version;
   rec.decode_summary = p.decode_summary;
   db::NewRun run;

@@ -15,7 +15,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "firmware-protocol/crc32.hpp"
+#include "firmware-protocol/crc32c.hpp"
 #include "rig/devices/module/download.hpp"
 #include "rig/devices/module/module_client.hpp"
 #include "rig/sim/module/simulated_module.hpp"
@@ -69,7 +69,7 @@ struct RecordedModule {
     module::DownloadState state;
     const auto report = module::fetch_recording(*client, info, state);
     if (!report) throw std::runtime_error("bench: download: " + report.error().message);
-    if (fw::crc32(state.data) != info.crc32) throw std::runtime_error("bench: CRC mismatch");
+    if (fw::crc32c(state.data) != info.crc32c) throw std::runtime_error("bench: CRC mismatch");
     return report.value();
   }
 

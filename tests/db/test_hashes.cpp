@@ -38,8 +38,9 @@ TEST(Sha256, IncrementalEqualsOneShotAtEveryBlockBoundary) {
 }
 
 TEST(Crc32, TheStoreUsesTheDownloadProtocolsCrcIncrementally) {
-  // recordings.crc32 is fw::crc32 over the stored bytes: the value the module reports in its
-  // listing, and zlib's, so the check value and the chaining the store relies on are asserted here.
+  // recordings.crc32 is fw::crc32 over the stored bytes, zlib's (the module's listing reports a
+  // CRC-32C instead, PROTOCOL.md §3.10), so the check value and the chaining the store relies on
+  // are asserted here.
   const std::string check = "123456789";
   const std::span<const std::uint8_t> check_bytes(
       reinterpret_cast<const std::uint8_t*>(check.data()), check.size());

@@ -12,6 +12,7 @@
 #include "db/store.hpp"
 #include "db/uuid.hpp"
 #include "firmware-protocol/crc32.hpp"
+#include "firmware-protocol/crc32c.hpp"
 #include "tests/db/db_test_support.hpp"
 
 namespace imurig::db {
@@ -80,7 +81,7 @@ TEST(Store, RunLifecycleStoresEveryStage) {
                                       .format_version = 2,
                                       .file_name = "REC0002.BIN",
                                       .decode_summary = {{"gyr", 60000}},
-                                      .expected_crc32 = fw::crc32(bytes)});
+                                      .expected_crc32c = fw::crc32c(bytes)});
   EXPECT_EQ(s.run(run)->status, RunStatus::kRecorded);
   const auto rec = s.load_recording(run);
   ASSERT_TRUE(rec);
@@ -159,7 +160,7 @@ TEST(Store, ExpectedCrcMismatchStoresNothing) {
   const auto bytes = test::recording_bytes(5000);
   const std::string msg = store_error([&] {
     s.store_recording(c.run_ids[0],
-                      NewRecording{.bytes = bytes, .expected_crc32 = fw::crc32(bytes) ^ 1u});
+                      NewRecording{.bytes = bytes, .expected_crc32c = fw::crc32c(bytes) ^ 1u});
   });
   EXPECT_NE(msg.find("not stored"), std::string::npos) << msg;
   EXPECT_EQ(s.run(c.run_ids[0])->status, RunStatus::kRunning);

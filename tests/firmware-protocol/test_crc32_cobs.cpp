@@ -1,5 +1,6 @@
-// CRC-32 against the published check value and zlib semantics; COBS against the reference
-// examples (Cheshire & Baker 1999 / the Wikipedia table) and random round trips.
+// CRC-32 and CRC-32C against the published check values and zlib semantics; the residue property
+// that rules a plain CRC-32 out as a file check value (PROTOCOL.md §3.10); COBS against the
+// reference examples (Cheshire & Baker 1999 / the Wikipedia table) and random round trips.
 #include <gtest/gtest.h>
 
 #include <random>
@@ -8,6 +9,7 @@
 
 #include "firmware-protocol/cobs.hpp"
 #include "firmware-protocol/crc32.hpp"
+#include "firmware-protocol/crc32c.hpp"
 #include "tests/firmware-protocol/proto_test_util.hpp"
 
 namespace imurig::fw {
@@ -31,6 +33,49 @@ TEST(Crc32, IncrementalEqualsWholeForEverySplit) {
     const std::span<const std::uint8_t> all(data);
     EXPECT_EQ(crc32(all.subspan(cut), crc32(all.first(cut))), whole) << cut;
   }
+}
+
+TEST(Crc32c, CheckValue) {
+  // RFC 3720 appendix B.4 and the CRC catalogue's CRC-32/ISCSI check value.
+  EXPECT_EQ(crc32c(bytes_of("123456789")), 0xE3069283u);
+  EXPECT_EQ(crc32c({}), 0u);
+  EXPECT_EQ(crc32c(std::vector<std::uint8_t>(32, 0x00)), 0x8A9136AAu);
+  EXPECT_EQ(crc32c(std::vector<std::uint8_t>(32, 0xFF)), 0x62A8AB43u);
+}
+
+TEST(Crc32c, IncrementalEqualsWholeForEverySplit) {
+  std::mt19937_64 rng(12);
+  const auto data = test::random_bytes(rng, 300);
+  const std::uint32_t whole = crc32c(data);
+  for (std::size_t cut = 0; cut <= data.size(); ++cut) {
+    const std::span<const std::uint8_t> all(data);
+    EXPECT_EQ(crc32c(all.subspan(cut), crc32c(all.first(cut))), whole) << cut;
+  }
+}
+
+// Random 508-byte data followed by its own CRC-32, little endian: a recording block's shape.
+std::vector<std::uint8_t> self_checked_block(std::mt19937_64& rng) {
+  std::vector<std::uint8_t> b = test::random_bytes(rng, 508);
+  const std::uint32_t c = crc32(b);
+  for (int i = 0; i < 4; ++i) b.push_back(static_cast<std::uint8_t>(c >> (8 * i)));
+  return b;
+}
+
+TEST(Crc32, ChainedOverSelfCheckedBlocksDependsOnlyOnTheirCount) {
+  // The residue property: whatever the blocks hold, CRC-32 over them is the same. This is why
+  // the listing's file check is not a CRC-32 (PROTOCOL.md §3.10).
+  std::mt19937_64 rng(13);
+  std::uint32_t a = 0, b = 0, ca = 0, cb = 0;
+  for (int i = 0; i < 7; ++i) {
+    const auto x = self_checked_block(rng);
+    const auto y = self_checked_block(rng);
+    a = crc32(x, a);
+    b = crc32(y, b);
+    ca = crc32c(x, ca);
+    cb = crc32c(y, cb);
+  }
+  EXPECT_EQ(a, b);
+  EXPECT_NE(ca, cb);
 }
 
 struct CobsVector {

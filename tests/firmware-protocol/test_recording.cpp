@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "firmware-protocol/crc32.hpp"
+#include "firmware-protocol/crc32c.hpp"
 #include "firmware-protocol/recording_reader.hpp"
 #include "firmware-protocol/recording_writer.hpp"
 #include "tests/firmware-protocol/proto_test_util.hpp"
@@ -81,7 +82,7 @@ TEST(RecordingFormat, RoundTripIsExactAndComplete) {
   const auto& file = m.file();
   ASSERT_EQ(file.size() % kBlockSize, 0u);
   EXPECT_EQ(file.size(), m.writer().stats().file_size);
-  EXPECT_EQ(crc32(file), m.writer().stats().file_crc32);
+  EXPECT_EQ(crc32c(file), m.writer().stats().file_crc32c);
   EXPECT_EQ(m.writer().stats().imu_records, 3000u);
   EXPECT_EQ(m.writer().stats().mag_records, 1000u);
 
@@ -381,7 +382,7 @@ TEST(RecordingWriter, DropsWhenStorageLagsAndReportsTheGap) {
   ASSERT_EQ(c.events.size(), 1u);
   EXPECT_EQ(c.events[0].first.kind, EventKind::kImuSamplesDropped);
   EXPECT_EQ(c.events[0].first.tick, 200u * 10'000u);  // stamped at the first sample after the gap
-  EXPECT_EQ(crc32(file), w.stats().file_crc32);
+  EXPECT_EQ(crc32c(file), w.stats().file_crc32c);
 }
 
 TEST(RecordingWriter, FinishWaitsForAFreeSlotAndFlushSealsPartialBlocks) {

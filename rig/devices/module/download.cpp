@@ -11,7 +11,7 @@
 #include <map>
 #include <stdexcept>
 
-#include "firmware-protocol/crc32.hpp"
+#include "firmware-protocol/crc32c.hpp"
 
 namespace imurig::rig::module {
 namespace {
@@ -87,18 +87,24 @@ bool partial_files_are_ours(const std::filesystem::path& out) {
   return map && static_cast<bool>(in >> magic) && magic == "imurig-part";
 }
 
+void remove_partial(const std::filesystem::path& out) {
+  std::error_code ignore;
+  std::filesystem::remove(part_path(out), ignore);
+  std::filesystem::remove(map_path(out), ignore);
+}
+
 }  // namespace
 
 void DownloadState::reset(const fw::RecordingInfo& info) {
   name = std::string(info.name.view());
   size = info.size_bytes;
-  crc32 = info.crc32;
+  crc32c = info.crc32c;
   data.assign(size, 0);
   have.assign(unit_count(size), 0);
 }
 
 bool DownloadState::matches(const fw::RecordingInfo& info) const {
-  return name == info.name.view() && size == info.size_bytes && crc32 == info.crc32 &&
+  return name == info.name.view() && size == info.size_bytes && crc32c == info.crc32c &&
          data.size() == size && have.size() == unit_count(size);
 }
 
@@ -125,7 +131,7 @@ Result<DownloadReport> fetch_recording(ModuleClient& client, const fw::Recording
   EventLoop& loop = client.loop();
   DownloadReport report;
   report.size = info.size_bytes;
-  report.crc32 = info.crc32;
+  report.crc32c = info.crc32c;
   report.bytes_resumed = state.bytes_present();
   const auto started = RigClock::now();
 
@@ -334,21 +340,26 @@ Result<DownloadReport> fetch_recording(ModuleClient& client, const fw::Recording
   report.seconds = std::chrono::duration<double>(RigClock::now() - started).count();
   report_progress(true);
   if (failure) return *failure;
-  const std::uint32_t crc = fw::crc32(state.data);
-  if (crc != info.crc32) {
-    // Every byte arrived but the file is wrong: start afresh next time.
+  // PROTOCOL.md §5 step 5: the file check value. Per-block CRC-32s cannot catch a file assembled
+  // from valid blocks of another recording; CRC-32C over the whole file does.
+  const std::uint32_t crc = fw::crc32c(state.data);
+  if (crc != info.crc32c) {
+    // Every byte arrived but the file is not the one listed: start afresh next time.
     state.have.assign(state.have.size(), 0);
-    return ClientError{ClientError::Kind::kVerification, fw::ErrorCode::kNone,
-                       fmt::format("{}: '{}' CRC-32 {:08x} does not match the module's {:08x}",
-                                   client.port(), info.name.view(), crc, info.crc32)};
+    return ClientError{
+        ClientError::Kind::kVerification, fw::ErrorCode::kNone,
+        fmt::format("{}: recording '{}' ({} bytes): CRC-32C of the downloaded bytes is {:08x}, "
+                    "the module lists {:08x}; not stored, downloaded afresh next time",
+                    client.port(), info.name.view(), state.size, crc, info.crc32c)};
   }
   return report;
 }
 
 void save_partial(const DownloadState& state, const std::filesystem::path& out) {
   write_file_durably(part_path(out), state.data);
-  // Map: "imurig-part 1" name size crc unit, then one '0'/'1' per unit.
-  std::string map = fmt::format("imurig-part 1 {} {} {} {}\n", state.name, state.size, state.crc32,
+  // Map: "imurig-part 2" name size crc32c unit (version 2: the listing's CRC-32C), then one '0'/'1'
+  // per unit.
+  std::string map = fmt::format("imurig-part 2 {} {} {} {}\n", state.name, state.size, state.crc32c,
                                 DownloadState::kUnit);
   for (std::uint8_t h : state.have) map.push_back(h ? '1' : '0');
   map.push_back('\n');
@@ -364,14 +375,14 @@ bool load_partial(const std::filesystem::path& out, const fw::RecordingInfo& inf
   std::string magic, version, name, bits;
   std::uint32_t size = 0, crc = 0, unit = 0;
   if (!(map >> magic >> version >> name >> size >> crc >> unit >> bits)) return false;
-  if (magic != "imurig-part" || version != "1" || unit != DownloadState::kUnit) return false;
-  if (name != info.name.view() || size != info.size_bytes || crc != info.crc32) return false;
+  if (magic != "imurig-part" || version != "2" || unit != DownloadState::kUnit) return false;
+  if (name != info.name.view() || size != info.size_bytes || crc != info.crc32c) return false;
   if (bits.size() != unit_count(size)) return false;
   std::vector<std::uint8_t> data((std::istreambuf_iterator<char>(part)), {});
   if (data.size() != size) return false;
   state.name = name;
   state.size = size;
-  state.crc32 = crc;
+  state.crc32c = crc;
   state.data = std::move(data);
   state.have.resize(bits.size());
   for (std::size_t i = 0; i < bits.size(); ++i) state.have[i] = bits[i] == '1' ? 1 : 0;
@@ -396,15 +407,18 @@ Result<DownloadReport> download_recording(ModuleClient& client, const std::strin
   auto result = fetch_recording(client, *it, state, options);
   const bool ours = partial_files_are_ours(out);
   if (!result) {
+    if (result.error().kind == ClientError::Kind::kVerification) {
+      // The bytes are not the listed file: no partial to resume from, and the error names `out`.
+      if (ours) remove_partial(out);
+      ClientError error = result.error();
+      error.message += fmt::format("; {} not written", out.string());
+      return error;
+    }
     if (state.bytes_present() > 0 && ours) save_partial(state, out);
     return result;
   }
   write_file_durably(out, state.data);
-  if (ours) {
-    std::error_code ignore;
-    std::filesystem::remove(part_path(out), ignore);
-    std::filesystem::remove(map_path(out), ignore);
-  }
+  if (ours) remove_partial(out);
   return result;
 }
 

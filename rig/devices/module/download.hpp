@@ -1,9 +1,9 @@
 // Reliable download of a recording (PROTOCOL.md §5): block ranges requested with a window in
 // flight, a map of the bytes received, holes re-requested after an idle timeout, the block size
-// halved while blocks keep getting lost (smaller frames survive a noisy line), the whole file's
-// CRC-32 verified against the listing. The module keeps no per-download state, so a download
-// resumes after a reconnect (or a restart of the program, through the .part file and its map)
-// by fetching only what is missing.
+// halved while blocks keep getting lost (smaller frames survive a noisy line), the file check value
+// (CRC-32C of the whole file, PROTOCOL.md §3.10) verified against the listing. The module keeps no
+// per-download state, so a download resumes after a reconnect (or a restart of the program, through
+// the .part file and its map) by fetching only what is missing.
 #pragma once
 
 #include <cstdint>
@@ -38,7 +38,7 @@ struct DownloadState {
   static constexpr std::uint32_t kUnit = 256;  // bitmap granularity = the smallest block size
   std::string name;
   std::uint32_t size = 0;
-  std::uint32_t crc32 = 0;
+  std::uint32_t crc32c = 0;  // the listing's file check value
   std::vector<std::uint8_t> data;
   std::vector<std::uint8_t> have;  // one flag per kUnit bytes
 
@@ -50,7 +50,7 @@ struct DownloadState {
 
 struct DownloadReport {
   std::uint32_t size = 0;
-  std::uint32_t crc32 = 0;
+  std::uint32_t crc32c = 0;          // the file check value the bytes were verified against
   std::uint64_t requests = 0;        // ReadBlock requests sent in this attempt
   std::uint64_t blocks = 0;          // blocks received (duplicates included)
   std::uint64_t foreign_blocks = 0;  // blocks answering no range of this download (ignored)
@@ -60,14 +60,14 @@ struct DownloadReport {
 };
 
 // Fetches what `state` still lacks of recording `info`; `state` keeps what arrived, whatever the
-// outcome, so a failed attempt can be resumed. Verifies the CRC when complete.
+// outcome, so a failed attempt can be resumed. Verifies the CRC-32C when complete.
 Result<DownloadReport> fetch_recording(ModuleClient& client, const fw::RecordingInfo& info,
                                        DownloadState& state, const DownloadOptions& options = {});
 
 // Looks the recording up in the module's listing and downloads it to `out`: the bytes go to
 // `out`.part (with a map in `out`.part.map, so a later call resumes), and `out` appears, by an
-// fsync'ed rename, only when the whole file's CRC-32 matched. A crash never leaves an `out` that
-// looks complete.
+// fsync'ed rename, only when the whole file's CRC-32C matched the listing. A crash never leaves an
+// `out` that looks complete.
 Result<DownloadReport> download_recording(ModuleClient& client, const std::string& name,
                                           const std::filesystem::path& out,
                                           const DownloadOptions& options = {});

@@ -18,7 +18,7 @@ struct ClientError {
     kModule,        // the module answered with an ErrorResponse (module_code says which)
     kLink,          // the byte stream failed (closed, link down)
     kProtocol,      // the module speaks another protocol version, or answered nonsense
-    kVerification,  // a download's CRC-32 did not match the listing
+    kVerification,  // a download's CRC-32C did not match the listing
     kRefused,       // the client refuses (e.g. the Due's programming port while recording)
   };
   Kind kind = Kind::kTimeout;

@@ -5,6 +5,7 @@
 #include <algorithm>
 
 #include "firmware-protocol/crc32.hpp"
+#include "firmware-protocol/crc32c.hpp"
 #include "firmware-protocol/firmware/recording_table.hpp"
 #include "firmware-protocol/recording_reader.hpp"
 #include "tests/firmware-protocol/firmware/fake_board.hpp"
@@ -287,7 +288,7 @@ TEST(FirmwareModule, APowerLossLeavesARecoverableFileListedAsInterrupted) {
   EXPECT_EQ(info.flags, kRecordingInterrupted);
   const std::vector<std::uint8_t>& bytes = b.storage.files[file];
   ASSERT_EQ(info.size_bytes, bytes.size() - 512);  // cut back to its valid blocks
-  EXPECT_EQ(info.crc32, crc32(std::span(bytes).first(info.size_bytes)));
+  EXPECT_EQ(info.crc32c, crc32c(std::span(bytes).first(info.size_bytes)));
   Collected c;
   const rec::ReadReport r = rec::read_recording(std::span(bytes).first(info.size_bytes), c);
   EXPECT_EQ(r.blocks_bad, 0u);
@@ -307,7 +308,7 @@ TEST(FirmwareModule, SummaryFilesRoundTrip) {
   info.size_bytes = 1'300'000;
   info.imu_samples = 60'000;
   info.mag_samples = 15'000;
-  info.crc32 = 0xDEADBEEF;
+  info.crc32c = 0xDEADBEEF;
   info.flags = kRecordingInterrupted;
   std::array<std::uint8_t, kInfoMaxSize> bytes{};
   const std::size_t n = encode_info(info, bytes);

@@ -30,7 +30,7 @@ namespace imurig::analysis::testing {
 
 struct SimulatedRecording {
   std::vector<std::uint8_t> bytes;      // exactly as downloaded
-  std::uint32_t crc32 = 0;              // the module's listing
+  std::uint32_t crc32c = 0;             // the module's listing (file check value)
   std::vector<est::TruthSample> truth;  // one per gyro sample (empty for a static record)
   Vec3 b0_world_uT = Vec3::Zero();      // the world's field
   double record_start_world_s = 0.0;    // world time of the first gyro sample
@@ -77,7 +77,7 @@ inline SimulatedRecording record_simulated(const sim::ScriptedProfile* profile, 
     const auto report = rig::module::fetch_recording(client, *info, state);
     if (!report) throw std::runtime_error("fixture: download: " + report.error().message);
     out.bytes = state.data;
-    out.crc32 = info->crc32;
+    out.crc32c = info->crc32c;
     out.b0_world_uT = config.sim.world.b0_world_uT;
 
     const module::DecodedRecording decoded = module::decode_recording(out.bytes);
@@ -146,7 +146,7 @@ inline StoredRun store_simulated(db::Store& store, const SimulatedRecording& rec
   store.store_recording(out.run, db::NewRecording{.bytes = rec.bytes,
                                                   .source = db::RecordingSource::kSimulation,
                                                   .file_name = name + ".IMR",
-                                                  .expected_crc32 = rec.crc32});
+                                                  .expected_crc32c = rec.crc32c});
   if (!rec.truth.empty()) {
     out.truth = store.store_truth(
         out.run,

@@ -29,7 +29,7 @@ TEST(RigLog, RoundTripThroughTheStoreReproducesTheTruthExactly) {
   const db::RunId run = created.run_ids.at(0);
   store.mark_run_started(run, {});
   store.store_recording(run, db::NewRecording{.bytes = capture.recording,
-                                              .expected_crc32 = capture.info.crc32,
+                                              .expected_crc32c = capture.info.crc32c,
                                               .rig_log = log,
                                               .rig_log_format = std::string(kRigLogFormat)});
   const auto stored = store.load_rig_log(run);

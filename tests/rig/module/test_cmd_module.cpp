@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "firmware-protocol/crc32.hpp"
+#include "firmware-protocol/crc32c.hpp"
 
 namespace {
 
@@ -92,8 +92,8 @@ TEST_F(RigModuleCli, RecordListPullDeleteAcrossInvocations) {
   const std::vector<std::uint8_t> bytes{std::istreambuf_iterator<char>(in), {}};
   EXPECT_EQ(bytes.size(), l[0]["size_bytes"].get<std::size_t>());
   char crc[16];
-  std::snprintf(crc, sizeof crc, "%08x", imurig::fw::crc32(bytes));
-  EXPECT_EQ(l[0]["crc32"], std::string(crc));
+  std::snprintf(crc, sizeof crc, "%08x", imurig::fw::crc32c(bytes));
+  EXPECT_EQ(l[0]["crc32c"], std::string(crc));
   EXPECT_FALSE(fs::exists(out.string() + ".part"));
 
   const CommandResult missing = rig("pull nothing --out " + (dir_ / "x").string());

@@ -1,9 +1,15 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <deque>
+#include <fstream>
+
+#include <fmt/format.h>
 
 #include "firmware-protocol/crc32.hpp"
+#include "firmware-protocol/crc32c.hpp"
 #include "firmware-protocol/message_codec.hpp"
+#include "firmware-protocol/recording_format.hpp"
 #include "rig/devices/module/download.hpp"
 #include "tests/rig/module/module_test_rig.hpp"
 
@@ -85,7 +91,7 @@ TEST(ModuleClient, RecordsListsAndDownloadsBitExact) {
   auto report = fetch_recording(*rig.client, info, state);
   ASSERT_TRUE(report) << report.error().message;
   EXPECT_EQ(state.data, testing::read_bytes(rig.module_file("run1")));
-  EXPECT_EQ(fw::crc32(state.data), info.crc32);
+  EXPECT_EQ(fw::crc32c(state.data), info.crc32c);
 }
 
 TEST(ModuleClient, RefusesToDownloadTheRecordingBeingWritten) {
@@ -183,6 +189,47 @@ TEST(ModuleClient, ResumedDownloadFetchesOnlyTheMissingBlocks) {
   EXPECT_FALSE(std::filesystem::exists(out.string() + ".part"));
 }
 
+TEST(ModuleClient, AFileAssembledFromBlocksOfTwoRecordingsIsRefused) {
+  // Block 2 of recording B lands in recording A's card file (a stale or misplaced sector): every
+  // block is still valid on its own, and a CRC-32 of the file is unchanged (PROTOCOL.md §3.10).
+  ModuleTestRig rig("client_spliced");
+  rig.record("A", 3.0);
+  rig.record("B", 3.0);
+  const auto info = rig.info("A");
+  const auto path_a = rig.module_file("A");
+  std::vector<std::uint8_t> a = testing::read_bytes(path_a);
+  const std::vector<std::uint8_t> b = testing::read_bytes(rig.module_file("B"));
+  constexpr std::size_t kBlock = fw::rec::kBlockSize;
+  ASSERT_GE(a.size(), 3 * kBlock);
+  ASSERT_GE(b.size(), 3 * kBlock);
+  const std::uint32_t crc32_before = fw::crc32(a);
+  std::copy_n(b.begin() + 2 * kBlock, kBlock, a.begin() + 2 * kBlock);
+  ASSERT_EQ(fw::crc32(a), crc32_before);  // what the old check compared
+  {
+    std::ofstream f(path_a, std::ios::binary | std::ios::trunc);
+    f.write(reinterpret_cast<const char*>(a.data()), static_cast<std::streamsize>(a.size()));
+  }
+
+  const auto out = rig.storage / "A.bin";
+  auto pulled = download_recording(*rig.client, "A", out);
+  ASSERT_FALSE(pulled);
+  EXPECT_EQ(pulled.error().kind, ClientError::Kind::kVerification);
+  const std::string& message = pulled.error().message;
+  EXPECT_NE(message.find("recording 'A'"), std::string::npos) << message;
+  EXPECT_NE(message.find(fmt::format("{:08x}", info.crc32c)), std::string::npos) << message;
+  EXPECT_NE(message.find(fmt::format("{:08x}", fw::crc32c(a))), std::string::npos) << message;
+  EXPECT_NE(message.find(out.string() + " not written"), std::string::npos) << message;
+  EXPECT_FALSE(std::filesystem::exists(out));
+  EXPECT_FALSE(std::filesystem::exists(out.string() + ".part"));  // nothing to resume from
+
+  // fetch_recording alone refuses the same bytes and forgets them.
+  DownloadState state;
+  auto fetched = fetch_recording(*rig.client, info, state);
+  ASSERT_FALSE(fetched);
+  EXPECT_EQ(fetched.error().kind, ClientError::Kind::kVerification);
+  EXPECT_EQ(state.bytes_present(), 0u);
+}
+
 TEST(ModuleClient, AnAnswerThatDoesNotAnswerWhatWasAskedIsAProtocolError) {
   set_time_mode(TimeMode::kVirtual);
   EventLoop loop;
@@ -278,7 +325,7 @@ TEST(ModuleClient, DownloadOverA115200BaudLineRunsNearTheLineRate) {
   DownloadState state;
   auto report = fetch_recording(*rig.client, info, state);
   ASSERT_TRUE(report) << report.error().message;
-  EXPECT_EQ(fw::crc32(state.data), info.crc32);
+  EXPECT_EQ(fw::crc32c(state.data), info.crc32c);
   // 8N1: 10 bits a byte. Within 5 % of the line-rate limit of the file's bytes alone.
   const double limit_s = static_cast<double>(info.size_bytes) * 10.0 / 115200.0;
   EXPECT_LE(report.value().seconds, 1.05 * limit_s) << "limit " << limit_s << " s";

@@ -16,6 +16,7 @@
 #include <gtest/gtest.h>
 
 #include "firmware-protocol/crc32.hpp"
+#include "firmware-protocol/crc32c.hpp"
 #include "firmware-protocol/frame_decoder.hpp"
 #include "firmware-protocol/message_codec.hpp"
 #include "firmware-protocol/recording_reader.hpp"
@@ -274,8 +275,9 @@ inline DecodedFile decode_file(std::span<const std::uint8_t> bytes) {
   return d;
 }
 
+// The file check value a listing reports (PROTOCOL.md §3.10).
 inline std::uint32_t crc_of(std::span<const std::uint8_t> bytes) {
-  return fw::crc32(bytes);
+  return fw::crc32c(bytes);
 }
 
 }  // namespace imurig::sim::test

@@ -3,7 +3,8 @@
 // decoded frame by frame. Each test pins one defect an independent client met:
 //  - deleting a finished recording while another one records,
 //  - request ids reused by a new host session (a new host process starts again at id 1),
-//  - input bursts (many requests in one write, noise, an oversized frame, no delimiter).
+//  - input bursts (many requests in one write, noise, an oversized frame, no delimiter),
+//  - a listing check value that depended only on the file's block count (PROTOCOL.md §3.10).
 // Times are module (virtual) time.
 #include <gtest/gtest.h>
 
@@ -15,6 +16,7 @@
 #include "firmware-protocol/byte_io.hpp"
 #include "firmware-protocol/cobs.hpp"
 #include "firmware-protocol/crc32.hpp"
+#include "firmware-protocol/crc32c.hpp"
 #include "rig/sim/module/simulated_module.hpp"
 #include "rig/transport/memory_pipe.hpp"
 #include "tests/rig/module_sim/module_test_link.hpp"
@@ -148,7 +150,7 @@ TEST_F(WireRegressionTest, DeletingAFinishedRecordingLeavesTheActiveOneUndisturb
   // Its blocks download (no kBusy) and decode complete, as listed.
   const std::vector<std::uint8_t> file = link_->download("live", closed->size_bytes, 4096, 16);
   ASSERT_EQ(file.size(), closed->size_bytes);
-  EXPECT_EQ(crc_of(file), closed->crc32);
+  EXPECT_EQ(crc_of(file), closed->crc32c);
   const DecodedFile decoded = decode_file(file);
   EXPECT_TRUE(decoded.report.complete());
   EXPECT_EQ(decoded.imu_us.size(), closed->imu_samples);
@@ -165,6 +167,49 @@ TEST_F(WireRegressionTest, DeletingAFinishedRecordingLeavesTheActiveOneUndisturb
   EXPECT_TRUE(fs::exists(dir_ / "R0000003.IMR"));
   EXPECT_FALSE(fs::exists(dir_ / "R0000001.IMR"));
   EXPECT_FALSE(fs::exists(dir_ / "R0000002.IMR"));
+}
+
+// ---- the listing's file check value -----------------------------------------------------------
+
+// The u32 right after the three counts of the first entry of a raw ListRecordingsResponse payload
+// (§3.10: generation u32, total u16, first_index u16, count u8, then name, size, imu, mag, check).
+std::uint32_t first_entry_check_value(const std::vector<std::uint8_t>& payload) {
+  constexpr std::size_t kEntries = 4 + 2 + 2 + 1;
+  const std::size_t name_length = payload.at(kEntries);
+  const std::size_t check_at = kEntries + 1 + name_length + 3 * 4;
+  EXPECT_GE(payload.size(), check_at + 4);
+  return fw::load_u32(payload.data() + check_at);
+}
+
+TEST_F(WireRegressionTest, TwoRecordingsOfTheSameBlockCountListDifferentCheckValues) {
+  const fw::RecordingInfo a = record("same_a", 2000);
+  const fw::RecordingInfo b = record("same_b", 2000);
+  ASSERT_GT(a.size_bytes, 2 * fw::rec::kBlockSize);
+  ASSERT_EQ(a.size_bytes, b.size_bytes);  // same block count: a plain CRC-32 could not tell them
+
+  // Bytes in: a raw ListRecordings request per entry; bytes out: the check value at its offset.
+  std::vector<std::uint32_t> listed;
+  for (std::uint16_t index = 0; index < 2; ++index) {
+    std::array<std::uint8_t, 2> payload{};
+    fw::store_u16(payload.data(), index);
+    std::vector<std::uint8_t> frame(fw::max_encoded_frame_size(payload.size()));
+    const std::uint16_t id = link_->next_id();
+    frame.resize(fw::encode_frame(fw::MessageType::kListRecordingsRequest, id, payload, frame));
+    link_->send_bytes(frame);
+    const std::optional<RxFrame> answer = link_->wait_frame(id);
+    ASSERT_TRUE(answer);
+    ASSERT_EQ(answer->header.type, fw::MessageType::kListRecordingsResponse);
+    listed.push_back(first_entry_check_value(answer->payload));
+  }
+  EXPECT_NE(listed[0], listed[1]);
+
+  const std::vector<std::uint8_t> file_a = link_->download("same_a", a.size_bytes);
+  const std::vector<std::uint8_t> file_b = link_->download("same_b", b.size_bytes);
+  ASSERT_NE(file_a, file_b);
+  EXPECT_EQ(listed[0], fw::crc32c(file_a));
+  EXPECT_EQ(listed[1], fw::crc32c(file_b));
+  // The residue property the old check value fell to: CRC-32 of either file is the same.
+  EXPECT_EQ(fw::crc32(file_a), fw::crc32(file_b));
 }
 
 // ---- request ids across host sessions ------------------------------------------------------

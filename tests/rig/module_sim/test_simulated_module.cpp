@@ -80,7 +80,7 @@ class SimulatedModuleTest : public ::testing::Test {
     std::vector<std::uint8_t> file =
         link_->download(std::string(info.name.view()), info.size_bytes, block);
     EXPECT_EQ(file.size(), info.size_bytes);
-    EXPECT_EQ(crc_of(file), info.crc32);
+    EXPECT_EQ(crc_of(file), info.crc32c);
     return file;
   }
 
@@ -579,10 +579,10 @@ TEST_F(SimulatedModuleTest, NoisyLinkStillGetsEveryAnswerAndABitExactFile) {
   }
   ASSERT_GT(info.size_bytes, 0u);
   std::vector<std::uint8_t> file;
-  for (int i = 0; i < 5 && crc_of(file) != info.crc32; ++i) {
+  for (int i = 0; i < 5 && crc_of(file) != info.crc32c; ++i) {
     file = link_->download("noisy", info.size_bytes, 1024);
   }
-  ASSERT_EQ(crc_of(file), info.crc32);
+  ASSERT_EQ(crc_of(file), info.crc32c);
   const DecodedFile d = decode_file(file);
   EXPECT_TRUE(d.report.complete());
   expect_on_grid(d, 500);
