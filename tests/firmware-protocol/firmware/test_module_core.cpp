@@ -4,6 +4,7 @@
 
 #include <algorithm>
 
+#include "firmware-protocol/byte_io.hpp"
 #include "firmware-protocol/crc32.hpp"
 #include "firmware-protocol/crc32c.hpp"
 #include "firmware-protocol/firmware/recording_table.hpp"
@@ -300,6 +301,35 @@ TEST(FirmwareModule, APowerLossLeavesARecoverableFileListedAsInterrupted) {
   const auto again = b.call<ListRecordingsResponse>(ListRecordingsRequest{}, 3);
   ASSERT_TRUE(again);
   EXPECT_EQ(again->entries[0], info);
+}
+
+TEST(FirmwareModule, AVersion1SummaryIsReScannedAndListedWithTheCrc32c) {
+  // A card written by a firmware whose summary held a plain CRC-32 (summary version 1): the module
+  // does not list that value as the file check value (PROTOCOL.md §3.10), it scans the file again.
+  FakeBoard b;
+  b.boot();
+  b.run_for(100'000);
+  StartRecordingRequest start;
+  start.name = name_of("old");
+  start.duration_ms = 1500;
+  ASSERT_TRUE(b.call<StartRecordingResponse>(start, 1));
+  b.run_for(2'000'000);
+  const std::vector<std::uint8_t> bytes = b.storage.files.at(std::string(data_file_name(1).view()));
+  std::vector<std::uint8_t>& inf = b.storage.files.at(std::string(info_file_name(1).view()));
+  ASSERT_EQ(inf.size(), 30u);  // 26 bytes of fields, the 3-character name, its length
+  // Version byte 1 and the CRC-32 of the file where the check value sits, re-sealed.
+  inf[4] = 1;
+  store_u32(inf.data() + 18, crc32(bytes));
+  store_u32(inf.data() + inf.size() - 4, crc32(std::span(inf).first(inf.size() - 4)));
+  b.reset();
+  b.run_for(300'000);
+  const auto list = b.call<ListRecordingsResponse>(ListRecordingsRequest{}, 2);
+  ASSERT_TRUE(list);
+  ASSERT_EQ(list->count, 1);
+  EXPECT_EQ(list->entries[0].size_bytes, bytes.size());
+  EXPECT_EQ(list->entries[0].flags, 0);  // complete: the scan found the final block
+  EXPECT_EQ(list->entries[0].crc32c, crc32c(bytes));
+  EXPECT_NE(list->entries[0].crc32c, crc32(bytes));
 }
 
 TEST(FirmwareModule, SummaryFilesRoundTrip) {

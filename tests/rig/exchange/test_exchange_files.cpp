@@ -10,6 +10,7 @@
 
 #include "db/sha256.hpp"
 #include "db/store.hpp"
+#include "firmware-protocol/crc32.hpp"
 #include "rig/analysis/stored_run.hpp"
 #include "rig/exchange/campaign_export.hpp"
 #include "rig/exchange/export_files.hpp"
@@ -86,7 +87,9 @@ TEST_F(ExchangeFiles, RunExportHasHeadersAndRowCounts) {
   const nlohmann::json j = nlohmann::json::parse(slurp(out / "run.json"));
   EXPECT_EQ(j.at("format"), "imurig-run-export");
   EXPECT_EQ(j.at("run").at("name"), "rate-90");
-  EXPECT_EQ(j.at("recording").at("crc32"), fmt::format("{:08x}", turning_recording().crc32));
+  // The store's CRC-32 of the bytes (not the module's CRC-32C check value).
+  EXPECT_EQ(j.at("recording").at("crc32"),
+            fmt::format("{:08x}", fw::crc32(turning_recording().bytes)));
   EXPECT_EQ(j.at("analyses").size(), 4u);
   EXPECT_FALSE(j.at("calibrations").empty());
   EXPECT_TRUE(j.at("truth").at("summary").contains("b0_world_uT"));
