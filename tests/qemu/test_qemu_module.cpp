@@ -16,7 +16,7 @@
 #include <random>
 #include <vector>
 
-#include "firmware-protocol/crc32.hpp"
+#include "firmware-protocol/crc32c.hpp"
 #include "firmware-protocol/message_codec.hpp"
 #include "rig/devices/module/download.hpp"
 #include "rig/devices/module/module_client.hpp"
@@ -116,11 +116,11 @@ TEST(QemuModule, RecordsThirtySecondsAndDownloadsThemBitExact) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   ASSERT_TRUE(report.ok()) << report.error().message;
 
-  // Bit-exact: the whole file's CRC-32 computed here equals the module's listing.
+  // Bit-exact: the whole file's CRC-32C computed here equals the module's listing.
   const std::string bytes = test::slurp(out);
   ASSERT_EQ(bytes.size(), info.size_bytes);
   const auto* data = reinterpret_cast<const std::uint8_t*>(bytes.data());
-  EXPECT_EQ(fw::crc32(std::span<const std::uint8_t>(data, bytes.size())), info.crc32);
+  EXPECT_EQ(fw::crc32c(std::span<const std::uint8_t>(data, bytes.size())), info.crc32c);
 
   const module::DecodedRecording rec =
       module::decode_recording(std::span<const std::uint8_t>(data, bytes.size()));
