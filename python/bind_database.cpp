@@ -80,7 +80,7 @@ py::dict truth_dict(const db::TruthRecord& t) {
   for (std::size_t i = 0; i < n; ++i) {
     const auto k = static_cast<py::ssize_t>(i);
     const est::TruthSample& s = t.series[i];
-    tw(k) = ns_to_s(s.t_ns);
+    tw(k) = seconds_of(s.t_ns);
     qw(k, 0) = s.q_wb.w();
     qw(k, 1) = s.q_wb.x();
     qw(k, 2) = s.q_wb.y();

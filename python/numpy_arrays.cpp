@@ -51,7 +51,7 @@ void put_stream(py::dict& out, const char* name, std::span<const TriadSample> sa
   auto vw = v.mutable_unchecked<2>();
   for (std::size_t i = 0; i < samples.size(); ++i) {
     const auto k = static_cast<py::ssize_t>(i);
-    tw(k) = ns_to_s(samples[i].t_ns);
+    tw(k) = seconds_of(samples[i].t_ns);
     for (int a = 0; a < 3; ++a) vw(k, a) = samples[i].v[a];
   }
   out[(std::string(name) + "_t_s").c_str()] = t;
@@ -83,7 +83,7 @@ py::dict estimates_to_dict(std::span<const est::EstimateSample> estimates) {
   for (std::size_t i = 0; i < n; ++i) {
     const auto k = static_cast<py::ssize_t>(i);
     const est::EstimateSample& e = estimates[i];
-    tw(k) = ns_to_s(e.t_ns);
+    tw(k) = seconds_of(e.t_ns);
     nw(k) = e.t_ns;
     qw(k, 0) = e.q_wb.w();
     qw(k, 1) = e.q_wb.x();

@@ -21,6 +21,12 @@ namespace py = pybind11;
 
 using DoubleArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
 
+/// t_ns as float seconds: the double nearest the exact decimal value (a correctly rounded
+/// division), which is what reading the CSVs' exact t_s text gives, so times compare equal.
+inline double seconds_of(std::int64_t t_ns) {
+  return static_cast<double>(t_ns) / 1e9;
+}
+
 /// One sensor stream from t_s (n) and values (n × 3). Throws ValueError naming `sensor` for a
 /// shape mismatch.
 std::vector<TriadSample> triads_from_arrays(const DoubleArray& t_s, const DoubleArray& values,

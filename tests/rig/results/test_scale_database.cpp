@@ -3,6 +3,8 @@
 // seed, and the common queries planned through indexes (no full scan of analyses or metrics).
 #include <gtest/gtest.h>
 
+#include "estimators/registry.hpp"
+
 #include <cstdlib>
 #include <filesystem>
 
@@ -51,7 +53,9 @@ TEST_F(ScaleDatabase, ConsistentCountsAndReproducible) {
   const ScaleDatabaseReport r = generate_scale_database(dir_ / "a.db", options);
   EXPECT_EQ(r.runs, 120);
   EXPECT_GE(r.campaigns, 5);
-  EXPECT_EQ(r.analyses, (r.runs - r.failed_runs) * 10);
+  // Every estimator in both init modes for each successful attempt.
+  const auto per_run = static_cast<std::int64_t>(est::estimator_names().size() * 2);
+  EXPECT_EQ(r.analyses, (r.runs - r.failed_runs) * per_run);
   EXPECT_GT(r.failed_runs, 0);
   EXPECT_EQ(r.raw_recordings, (r.runs - r.failed_runs) / 20);
 
@@ -112,7 +116,7 @@ TEST_F(ScaleDatabase, CommonQueriesUseIndexes) {
   RunFilter campaign;
   campaign.campaign = "scale-002";
   const auto samples = fetch_metric(store, campaign, "total_error_rmse_deg");
-  EXPECT_EQ(samples.size(), 20u * 10u);
+  EXPECT_EQ(samples.size(), 20u * est::estimator_names().size() * 2u);
 }
 
 }  // namespace
