@@ -14,6 +14,7 @@
 #include "rig/cli/option_checks.hpp"
 #include "rig/common/version.hpp"
 #include "rig/exchange/run_import.hpp"
+#include "rig/io/json_output.hpp"
 
 namespace imurig::cli {
 namespace {
@@ -28,7 +29,26 @@ struct ImportCliOptions {
   std::string truth;
   bool analyze = false;
   bool accept_damaged = false;
+  std::string format = "table";
 };
+
+// The imported run as a record, for --format csv|json|jsonl (docs/cli.md).
+void print_import_record(const ImportCliOptions& o, const exchange::ImportResult& r,
+                         std::size_t analyses, bool completed) {
+  io::write_json_result(
+      std::cout,
+      {{"run", r.run.run_number},
+       {"uuid", r.run.uuid},
+       {"campaign", r.campaign},
+       {"new_campaign", r.new_campaign},
+       {"reused", r.reused},
+       {"file", o.file},
+       {"gyro_samples", r.gyro_samples},
+       {"truth", r.truth.has_value()},
+       {"status", completed ? std::string("complete") : std::string(db::to_string(r.run.status))},
+       {"analyses", analyses}},
+      io::parse_output_format(o.format));
+}
 
 void run_import(const ImportCliOptions& o) {
   exchange::ImportOptions options;
@@ -49,12 +69,16 @@ void run_import(const ImportCliOptions& o) {
   refuse_non_database(o.db);
   db::Store store(o.db);
   const exchange::ImportResult r = exchange::store_import(store, options, prepared);
-  std::cout << "run " << r.run.run_number << " " << r.run.uuid << "\n";
+  const bool table = o.format == "table";
+  if (table) std::cout << "run " << r.run.run_number << " " << r.run.uuid << "\n";
   if (r.reused) {
     std::cerr << analysis::describe_run(r.run) << ": " << o.file
               << " is already stored (same bytes, CRC-32 and size) as this run, status "
               << db::to_string(r.run.status) << "; not stored again\n";
-    if (!o.analyze || r.run.status == db::RunStatus::kComplete) return;
+    if (!o.analyze || r.run.status == db::RunStatus::kComplete) {
+      if (!table) print_import_record(o, r, 0, false);
+      return;
+    }
   } else {
     std::cerr << analysis::describe_run(r.run) << ": imported " << o.file << " (" << r.gyro_samples
               << " gyro samples" << (r.truth ? ", truth stored" : ", no truth") << ") into "
@@ -67,6 +91,7 @@ void run_import(const ImportCliOptions& o) {
     if (options.kind == db::RunKind::kRotation && !r.truth) {
       std::cerr << "  status recorded; its metrics need a truth (import again with --truth)\n";
     }
+    if (!table) print_import_record(o, r, 0, false);
     return;
   }
   const analysis::StoredAnalysis a = analysis::analyse_stored_run(store, r.run.id, {});
@@ -76,6 +101,7 @@ void run_import(const ImportCliOptions& o) {
   } else {
     std::cerr << "  " << a.analyses.size() << " analyses stored\n";
   }
+  if (!table) print_import_record(o, r, a.analyses.size(), true);
 }
 
 void add_import_command(CLI::App& app) {
@@ -99,6 +125,7 @@ void add_import_command(CLI::App& app) {
   cmd->add_flag("--accept-damaged", o->accept_damaged,
                 "Store a .bin that does not decode complete (truncated, bad blocks, garbage after "
                 "its end); the run is flagged as damaged");
+  add_format_option(cmd, o->format, "Output format of the imported run's record");
   cmd->callback([o] { run_import(*o); });
 }
 
