@@ -92,13 +92,13 @@ TEST(CliExchange, ExportImportAnalyzeReproducesTheMetrics) {
   EXPECT_TRUE(no_truth.output.starts_with("run 2 ")) << no_truth.output;
   EXPECT_NE(no_truth.output.find("need a truth"), std::string::npos) << no_truth.output;
   // The same file again, as a record: the stored run is reused, nothing new is written.
-  const RigResult again = run_rig("import " + (dir / "r1" / "recording.bin").string() + " --db " +
-                                  db2.string() + " --campaign lab --format json");
-  ASSERT_EQ(again.exit_code, 0) << again.output;
-  const nlohmann::json record = nlohmann::json::parse(again.out);
-  EXPECT_EQ(record.at("run"), 2) << again.out;
-  EXPECT_EQ(record.at("reused"), true) << again.out;
-  EXPECT_EQ(record.at("truth"), false) << again.out;
+  const RigResult as_record = run_rig("import " + (dir / "r1" / "recording.bin").string() +
+                                      " --db " + db2.string() + " --campaign lab --format json");
+  ASSERT_EQ(as_record.exit_code, 0) << as_record.output;
+  const nlohmann::json record = nlohmann::json::parse(as_record.out);
+  EXPECT_EQ(record.at("run"), 2) << as_record.out;
+  EXPECT_EQ(record.at("reused"), true) << as_record.out;
+  EXPECT_EQ(record.at("truth"), false) << as_record.out;
   const RigResult refused = run_rig("analyze 2 --db " + db2.string());
   EXPECT_NE(refused.exit_code, 0);
   EXPECT_NE(refused.output.find("has no truth"), std::string::npos) << refused.output;
