@@ -28,7 +28,8 @@ set(FUZZ_recording_csv_LIBS Eigen3::Eigen)
 file(GLOB FUZZ_sequence_parser_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/sequences/*.cpp)
 list(APPEND FUZZ_sequence_parser_SOURCES ${PROJECT_SOURCE_DIR}/estimators/quaternion.cpp)
 set(FUZZ_sequence_parser_LIBS tomlplusplus::tomlplusplus fmt::fmt Eigen3::Eigen)
-set(FUZZ_sequence_parser_DEFINES IMURIG_SEQUENCES_DIR="${PROJECT_SOURCE_DIR}/sequences")
+set(FUZZ_sequence_parser_DEFINES IMURIG_SEQUENCES_DIR="${PROJECT_SOURCE_DIR}/sequences"
+  IMURIG_INSTALL_DATADIR="${CMAKE_INSTALL_DATADIR}")
 set(FUZZ_zaber_codec_SOURCES ${PROJECT_SOURCE_DIR}/rig/devices/turntable/zaber_codec.cpp
   ${PROJECT_SOURCE_DIR}/rig/devices/turntable/zaber_errors.cpp
   ${PROJECT_SOURCE_DIR}/rig/devices/turntable/turntable.cpp
