@@ -3,6 +3,8 @@
 // total 2·acos(cos(a/2)·cos(b/2)).
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -92,7 +94,8 @@ TEST(OrientationScores, OnlyMovingFiniteMatchedSamplesAreScored) {
     truth[i].moving = false;
     est[i].q = rotation_about(Vec3::UnitX(), 90.0) * truth[i].q;
   }
-  truth[100].q = Quat(NAN, NAN, NAN, NAN);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  truth[100].q = Quat(nan, nan, nan, nan);
   est[150].t_s += 0.004;  // 4 ms late: outside the 1 ms tolerance, its neighbours are nearer
   ScoreOptions o;
   OrientationScores s = score_orientation(est, truth, o);
