@@ -94,7 +94,7 @@ void run_allan(const AllanCliOptions& o) {
     } else if (a == "acc") {
       options.acc = true;
     } else {
-      throw std::invalid_argument("--axes: unknown sensor '" + a + "' (gyro, acc)");
+      throw UsageError("--axes: unknown sensor '" + a + "' (gyro, acc)");
     }
   }
   options.allan.points_per_decade = o.points_per_decade;

@@ -74,7 +74,7 @@ void run_analyze(const AnalyzeOptions& o) {
   for (const std::string& p : o.params) {
     const std::size_t eq = p.find('=');
     if (eq == std::string::npos || eq == 0) {
-      throw std::invalid_argument("--param '" + p + "': expected key=value");
+      throw UsageError("--param '" + p + "': expected key=value");
     }
     options.pipeline.overrides.emplace_back(p.substr(0, eq), p.substr(eq + 1));
   }

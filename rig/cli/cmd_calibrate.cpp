@@ -319,8 +319,7 @@ io::PlotSpec mag_plot(const std::vector<Vec3>& samples, const est::MagCalibratio
 void run_mag(const MagOptions& o) {
   const io::OutputFormat format = io::parse_output_format(o.format);
   const std::optional<est::MagFitModel> model = est::parse_mag_fit_model(o.fit);
-  if (!model)
-    throw std::invalid_argument("--fit '" + o.fit + "': expected circle, ellipse or ellipsoid");
+  if (!model) throw UsageError("--fit '" + o.fit + "': expected circle, ellipse or ellipsoid");
   est::MagCalOptions options;
   if (*model == est::MagFitModel::kEllipsoid) {
     if (o.expected_horizontal_uT) {
@@ -463,10 +462,10 @@ void print_bias_table(const BiasOptions& o, const est::BiasCalibration& cal) {
 
 void run_bias(const BiasOptions& o) {
   const io::OutputFormat format = io::parse_output_format(o.format);
-  if (o.acc_rest.size() != 3) throw std::invalid_argument("--acc-rest: expected x,y,z");
+  if (o.acc_rest.size() != 3) throw UsageError("--acc-rest: expected x,y,z");
   est::BiasCalibrationOptions options;
   options.mode = o.window == "auto" ? est::BiasWindowMode::kAuto : est::BiasWindowMode::kFirst;
-  if (!(o.window_s > 0.0)) throw std::invalid_argument("--window-s must be positive");
+  if (!(o.window_s > 0.0)) throw UsageError("--window-s must be positive");
   options.first_window_s = o.window_s;
   options.expected_rest_specific_force = Vec3(o.acc_rest[0], o.acc_rest[1], o.acc_rest[2]);
   const ImuRecording rec = io::read_recording_csv(o.input);

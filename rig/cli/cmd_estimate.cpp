@@ -119,7 +119,7 @@ void run_estimate(const EstimateOptions& o) {
   for (const std::string& p : o.params) {
     const std::size_t eq = p.find('=');
     if (eq == std::string::npos || eq == 0) {
-      throw std::invalid_argument("--param '" + p + "': expected key=value");
+      throw UsageError("--param '" + p + "': expected key=value");
     }
     request.overrides.emplace_back(p.substr(0, eq), p.substr(eq + 1));
   }

@@ -78,8 +78,8 @@ void run_ports(const PortsOptions& o) {
   if (!o.vid_pid.empty()) {
     filter.vid_pid = rig::parse_vid_pid(o.vid_pid);
     if (!filter.vid_pid) {
-      throw std::invalid_argument("--vid-pid '" + o.vid_pid +
-                                  "': expected VID:PID in hexadecimal, e.g. 2341:003e");
+      throw UsageError("--vid-pid '" + o.vid_pid +
+                       "': expected VID:PID in hexadecimal, e.g. 2341:003e");
     }
   }
   const std::vector<rig::PortInfo> ports = rig::list_ports();

@@ -116,7 +116,7 @@ std::unique_ptr<Rig> open_qemu_rig(const RigOptions& o) {
 
 std::unique_ptr<Rig> open_rig(const RigOptions& o, const std::filesystem::path& db_path) {
   if (o.module == "qemu" && !o.sim) {
-    throw std::invalid_argument("--module qemu needs --sim (the simulated stage beside it)");
+    throw UsageError("--module qemu needs --sim (the simulated stage beside it)");
   }
   if (o.sim && o.module == "qemu") return open_qemu_rig(o);
   auto r = std::make_unique<Rig>();

@@ -91,7 +91,7 @@ void check_rate(double r, const char* option) {
 
 sim::ZaberStageConfig stage_config(const SimOptions& o) {
   if (!(o.deg_per_microstep > 0.0) || !std::isfinite(o.deg_per_microstep)) {
-    throw std::invalid_argument("--deg-per-microstep must be finite and > 0");
+    throw UsageError("--deg-per-microstep must be finite and > 0");
   }
   check_rate(o.drop_reply_rate, "--drop-reply-rate");
   check_rate(o.bad_checksum_rate, "--bad-checksum-rate");
@@ -101,7 +101,7 @@ sim::ZaberStageConfig stage_config(const SimOptions& o) {
   c.microsteps_per_revolution = std::llround(360.0 / o.deg_per_microstep);
   const double velocity_unit = rig::zaber::kVelocityUnitsPerMicrostepPerS / o.deg_per_microstep;
   if (o.maxspeed_dps) {
-    if (!(*o.maxspeed_dps > 0.0)) throw std::invalid_argument("--maxspeed-dps must be > 0");
+    if (!(*o.maxspeed_dps > 0.0)) throw UsageError("--maxspeed-dps must be > 0");
     c.maxspeed = std::llround(*o.maxspeed_dps * velocity_unit);
     c.maxspeed_limit = std::max(c.maxspeed_limit, c.maxspeed);
   }
@@ -118,7 +118,7 @@ sim::ZaberStageConfig stage_config(const SimOptions& o) {
 }
 
 void run_sim(const SimOptions& o) {
-  if (o.time_scale == 0.0) throw std::invalid_argument("--time-scale: rig sim needs 0.1 to 1000");
+  if (o.time_scale == 0.0) throw UsageError("--time-scale: rig sim needs 0.1 to 1000");
   campaign::check_sim_time_scale(o.time_scale, "--time-scale");
   const bool qemu = !o.no_module && o.module == "qemu";
   if (qemu && o.time_scale != 1.0) {
@@ -131,7 +131,7 @@ void run_sim(const SimOptions& o) {
         "--sd-dir and --clock-ppm are the simulated module's: --module qemu records into the "
         "image's RAM on QEMU's clock");
   }
-  if (!(o.duration_s >= 0.0)) throw std::invalid_argument("--duration must be >= 0");
+  if (!(o.duration_s >= 0.0)) throw UsageError("--duration must be >= 0");
   check_rate(o.garble_rate, "--garble-rate");
   check_rate(o.drop_byte_rate, "--drop-byte-rate");
   const sim::ZaberStageConfig config = stage_config(o);

@@ -59,7 +59,7 @@ est::ParamOverrides parse_overrides(const std::vector<std::string>& params) {
   for (const std::string& p : params) {
     const std::size_t eq = p.find('=');
     if (eq == std::string::npos || eq == 0) {
-      throw std::invalid_argument("--param '" + p + "': expected key=value");
+      throw UsageError("--param '" + p + "': expected key=value");
     }
     out.emplace_back(p.substr(0, eq), p.substr(eq + 1));
   }
@@ -138,7 +138,7 @@ void run_simulate(const SimulateOptions& o) {
 
 void run_static(const StaticOptions& o) {
   if (!(o.hours > 0.0 && o.hours <= 100.0)) {
-    throw std::invalid_argument("--hours must be in (0, 100]");
+    throw UsageError("--hours must be in (0, 100]");
   }
   sim::SimConfig config = sim::make_sim_config(sim::parse_sim_profile(o.profile));
   est::ParamOverrides overrides;

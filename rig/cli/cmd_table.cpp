@@ -77,8 +77,8 @@ struct SimSetup {
 
 SimSetup sim_setup(const rig::SimTarget& target, const TableOptions& o) {
   if (!target.name.empty() && target.name != "zaber") {
-    throw std::invalid_argument("--port sim:" + target.name +
-                                ": not a turntable simulator (use sim: or sim:zaber)");
+    throw UsageError("--port sim:" + target.name +
+                     ": not a turntable simulator (use sim: or sim:zaber)");
   }
   SimSetup s;
   s.stage.degrees_per_microstep = o.deg_per_microstep;
@@ -110,11 +110,10 @@ SimSetup sim_setup(const rig::SimTarget& target, const TableOptions& o) {
     } else if (key == "old_firmware") {
       s.stage.no_comm_checksum = s.stage.no_comm_alert = v != 0.0;
     } else {
-      throw std::invalid_argument("--port " + rig::to_connection_string(target) + ": option '" +
-                                  key +
-                                  "' unknown (known: seed, baud, power_up_deg, maxspeed_dps, "
-                                  "stall_at_s, stall_at_deg, wrap, drop_reply_rate, "
-                                  "bad_checksum_rate, old_firmware)");
+      throw UsageError("--port " + rig::to_connection_string(target) + ": option '" + key +
+                       "' unknown (known: seed, baud, power_up_deg, maxspeed_dps, "
+                       "stall_at_s, stall_at_deg, wrap, drop_reply_rate, "
+                       "bad_checksum_rate, old_firmware)");
     }
   }
   return s;
@@ -311,7 +310,7 @@ void run_action(rig::EventLoop& loop, ZaberDriver& driver, const TableOptions& o
 
 void run_table(const TableOptions& o, Action action) {
   if (!(o.poll_hz > 0.0) || o.poll_hz > 1000.0) {
-    throw std::invalid_argument("--poll-hz must be in (0, 1000]");
+    throw UsageError("--poll-hz must be in (0, 1000]");
   }
   // The rig configuration file first (docs/turntable.md, "Rig configuration"), then every option
   // named on the command line.
@@ -321,7 +320,7 @@ void run_table(const TableOptions& o, Action action) {
   auto given = [&](const char* name) { return o.config_file.empty() || o.given.count(name) > 0; };
   const std::string port = o.given.count("--port") > 0 ? o.port : file.port;
   if (port.empty()) {
-    throw std::invalid_argument("--port is required (or a 'port:' in the --config file)");
+    throw UsageError("--port is required (or a 'port:' in the --config file)");
   }
   if (given("--device")) config.device = o.device;
   if (given("--axis")) config.axis = o.axis;
@@ -354,7 +353,7 @@ void run_table(const TableOptions& o, Action action) {
     return;
   }
   if (!(o.time_scale > 0.0) || o.time_scale > 1000.0) {
-    throw std::invalid_argument("--time-scale must be in (0, 1000]");
+    throw UsageError("--time-scale must be in (0, 1000]");
   }
   // 1 at the bench; against `rig sim --time-scale N`, N: the driver's timeouts, poll period and
   // read-back plausibility are in the stage's time.

@@ -5,6 +5,8 @@
 // one rig/cli/cmd_<name>.cpp; `order` fixes where it appears in `rig --help`.
 #pragma once
 
+#include <stdexcept>
+
 #include <CLI/CLI.hpp>
 
 namespace imurig::cli {
@@ -23,6 +25,14 @@ inline constexpr int kExitOk = 0;
 inline constexpr int kExitCheckFailed = 1;  // the command ran; a check it makes failed
 inline constexpr int kExitUsage = 2;        // the command line is wrong; nothing was done
 inline constexpr int kExitFailed = 3;       // the command could not do its work (named on stderr)
+
+/// A command line the command itself refuses (a value CLI11 cannot check: a `--param` without
+/// '=', an option that needs another): exit status kExitUsage, like CLI11's own refusals. The
+/// message names the option.
+class UsageError : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
 
 /// Thrown by a command that finished its work but must exit non-zero without an error message
 /// (e.g. `rig compare --limits` when a limit fails: exit status 1). main() returns code().

@@ -41,6 +41,9 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? imurig::cli::kExitOk : imurig::cli::kExitUsage;  // --help: 0
   } catch (const imurig::cli::CommandExit& e) {
     return e.code();
+  } catch (const imurig::cli::UsageError& e) {
+    std::cerr << "rig: error: " << e.what() << '\n';
+    return imurig::cli::kExitUsage;
   } catch (const std::exception& e) {
     std::cerr << "rig: error: " << e.what() << '\n';
     return imurig::cli::kExitFailed;

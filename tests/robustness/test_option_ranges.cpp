@@ -76,5 +76,21 @@ TEST(OptionRanges, ImportRateIsChecked) {
   EXPECT_FALSE(fs::exists(dir / "x.db"));
 }
 
+// Exit status (docs/cli.md): a command line refused by CLI11 and one refused by the command
+// itself are both 2; a file that cannot be used is 3.
+TEST(OptionRanges, RefusedCommandLinesExitTwoAndFailedWorkExitsThree) {
+  const RigResult by_cli11 = run_rig("import " + corpus("good.csv").string() + " --rate nan");
+  EXPECT_EQ(by_cli11.exit_code, 2) << by_cli11.out << by_cli11.err;
+  const RigResult by_command = run_rig("estimate --input " + corpus("good.csv").string() +
+                                       " --estimator rcf --output /dev/null --param tau_acc");
+  EXPECT_EQ(by_command.exit_code, 2) << by_command.out << by_command.err;
+  EXPECT_TRUE(contains(by_command.err, "--param 'tau_acc': expected key=value")) << by_command.err;
+  const RigResult failed = run_rig(
+      "estimate --input /nonexistent/r.csv --estimator rcf --output "
+      "/dev/null");
+  EXPECT_EQ(failed.exit_code, 3) << failed.out << failed.err;
+  EXPECT_TRUE(contains(failed.err, "/nonexistent/r.csv")) << failed.err;
+}
+
 }  // namespace
 }  // namespace imurig::robustness_test

@@ -80,11 +80,12 @@ TEST(CmdTable, ReportsLimitsFaultsAndBadOptions) {
   r = rig_table("--port 'sim:zaber?stall_at_s=1' turn 2 --rate 90");
   EXPECT_EQ(r.exit_code, 3);
   EXPECT_NE(r.output.find("stall detected"), std::string::npos) << r.output;
+  // A wrong --port is a wrong command line: exit 2, as CLI11's own refusals (docs/cli.md).
   r = rig_table("--port 'sim:zaber?bogus=1' pos");
-  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find("option 'bogus' unknown"), std::string::npos) << r.output;
   r = rig_table("--port sim:module pos");
-  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find("not a turntable simulator"), std::string::npos) << r.output;
 }
 
