@@ -25,8 +25,8 @@
 #include "rig/campaign/engine_events.hpp"
 #include "rig/campaign/engine_subscribers.hpp"
 #include "rig/campaign/run_recorder.hpp"
-#include "sequences/sequence.hpp"
 #include "rig/common/version.hpp"
+#include "sequences/sequence.hpp"
 
 namespace imurig::campaign {
 

@@ -51,7 +51,8 @@ EngineConfig QemuSession::engine_config() const {
   EngineConfig c;
   c.rig_kind = db::RigKind::kSimulation;
   c.seed = config_.seed;
-  // The world's field is the known reference, as in every simulated campaign (design.md §3).
+  // The world's field is the known reference, as in every simulated campaign (the magnetic
+  // reference B0: docs/estimators.md).
   c.truth.truth.b0_world_uT = sim_.world.b0_world_uT;
   c.rig_config = {{"simulation",
                    {{"profile", sim::to_string(config_.profile)},

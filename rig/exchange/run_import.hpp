@@ -26,9 +26,9 @@
 #include <nlohmann/json.hpp>
 
 #include "db/store.hpp"
+#include "rig/common/version.hpp"
 #include "rig/exchange/damaged_run.hpp"
 #include "rig/exchange/truth_csv.hpp"
-#include "rig/common/version.hpp"
 
 namespace imurig::exchange {
 

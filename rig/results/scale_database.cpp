@@ -12,8 +12,8 @@
 #include "db/store.hpp"
 #include "estimators/registry.hpp"
 #include "firmware-protocol/recording_writer.hpp"
-#include "rig/sim/normal.hpp"
 #include "rig/common/version.hpp"
+#include "rig/sim/normal.hpp"
 
 namespace imurig::results {
 namespace {

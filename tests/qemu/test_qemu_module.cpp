@@ -8,6 +8,8 @@
 // with how to install it.
 #include <gtest/gtest.h>
 
+#include <fstream>
+
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -181,6 +183,26 @@ void expect_answer_after(QemuBench& bench, const std::vector<std::uint8_t>& burs
   EXPECT_EQ(status->state, fw::ModuleState::kIdle) << what;
   EXPECT_EQ(status->sensor_errors, 0u) << what;
   std::cout << "qemu burst " << what << ": next answer after " << s * 1000.0 << " ms\n";
+}
+
+// A work directory the caller gives is used, not owned: QEMU's log and console file are written
+// there and the directory, with everything else in it, outlives the module.
+TEST(QemuModule, LeavesAGivenWorkDirectoryAndItsFilesInPlace) {
+  if (!qemu_available()) return;
+  const std::filesystem::path dir = test::fresh_scratch_dir("imurig_qemu_work");
+  { std::ofstream(dir / "notes.txt") << "the user's\n"; }
+  {
+    sim::QemuModuleConfig config;
+    config.work_dir = dir;
+    const sim::QemuModule module(config);
+    EXPECT_FALSE(module.link_pty().empty());
+  }
+  EXPECT_EQ(test::slurp(dir / "notes.txt"), "the user's\n");
+  EXPECT_TRUE(std::filesystem::exists(dir / "qemu.log"));
+  std::filesystem::remove(dir / "notes.txt");
+  std::filesystem::remove(dir / "qemu.log");
+  std::filesystem::remove(dir / "console.log");
+  std::filesystem::remove(dir);
 }
 
 TEST(QemuModule, AnswersTheNextGoodRequestAfterInputBursts) {

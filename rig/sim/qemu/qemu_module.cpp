@@ -134,10 +134,7 @@ QemuModule::QemuModule(QemuModuleConfig config) : config_(std::move(config)) {
   }
   const std::string log = slurp(log_path_);
   stop();
-  if (owns_work_dir_) {
-    std::error_code ec;
-    std::filesystem::remove_all(config_.work_dir, ec);  // the directory this module made
-  }
+  remove_own_files();
   throw std::runtime_error(fmt::format(
       "{} did not start the module within {} ms (ptys '{}', '{}'; console: '{}'; QEMU said: '{}')",
       qemu->string(), config_.start_timeout.count(), link_pty_, feed_pty_, slurp(console_path_),
@@ -146,13 +143,17 @@ QemuModule::QemuModule(QemuModuleConfig config) : config_(std::move(config)) {
 
 QemuModule::~QemuModule() {
   stop();
-  if (owns_work_dir_) {
-    // Only what this module made: its log, its console file and the directory.
-    std::error_code ec;
-    std::filesystem::remove(log_path_, ec);
-    std::filesystem::remove(console_path_, ec);
-    std::filesystem::remove(config_.work_dir, ec);
-  }
+  remove_own_files();
+}
+
+void QemuModule::remove_own_files() {
+  if (!owns_work_dir_) return;  // a directory the caller gave is the caller's
+  // Only what this module made: its log, its console file and the directory it made by mkdtemp
+  // (remove() of a directory that is not empty fails, so nothing else can go with it).
+  std::error_code ec;
+  std::filesystem::remove(log_path_, ec);
+  std::filesystem::remove(console_path_, ec);
+  std::filesystem::remove(config_.work_dir, ec);
 }
 
 bool QemuModule::running() {

@@ -63,6 +63,8 @@ class QemuModule {
   bool running();
 
  private:
+  /// Removes the log, the console file and the work directory when this module made them.
+  void remove_own_files();
   void stop() noexcept;
 
   QemuModuleConfig config_;
