@@ -134,10 +134,22 @@ nlohmann::json params_json(std::string_view estimator, const est::EstimatorSetup
   return out;
 }
 
-PipelineResult analyse_recording(const module::DecodedRecording& decoded,
-                                 std::span<const est::TruthSample> truth,
-                                 const std::optional<Vec3>& truth_b0,
-                                 const PipelineOptions& options) {
+namespace {
+
+// What analyse_recording and analyse_recording_against_attitude share: a calibrated copy of the
+// recording and every estimator × init mode of `options` run on it, into `result.analyses` (all
+// but the scores) and `runs` (the estimates, same order).
+struct EstimatorPass {
+  PipelineResult result;
+  std::vector<EstimatorRun> runs;
+};
+
+// Bias start: the paper's pipeline starts a filter from the init window's mean bias and uses the
+// calibrated (quietest-window) bias only when the recording starts in motion; `rig estimate`
+// always starts from the calibrated bias (calibrated_bias_always).
+EstimatorPass run_every_estimator(const ImuRecording& recording,
+                                  const std::optional<Vec3>& truth_b0,
+                                  const PipelineOptions& options, bool calibrated_bias_always) {
   const std::vector<std::string> names = estimator_list(options);
   const std::vector<est::InitMode> modes = init_list(options);
   {
@@ -147,10 +159,10 @@ PipelineResult analyse_recording(const module::DecodedRecording& decoded,
     for (const std::string& name : names) est::make_estimator(name, probe);
   }
 
-  PipelineResult result;
+  EstimatorPass pass;
+  PipelineResult& result = pass.result;
   auto start = Clock::now();
-  ImuRecording imu = decoded.imu;
-  check_truth(truth, imu);
+  ImuRecording imu = recording;
   result.calibration = calibrate_recording(imu, truth_b0, options);
   result.options = options_json(options, result.calibration);
   est::EstimatorSetup setup;
@@ -160,21 +172,22 @@ PipelineResult analyse_recording(const module::DecodedRecording& decoded,
 
   start = Clock::now();
   result.analyses.resize(names.size() * modes.size());
-  std::vector<EstimatorRun> runs(result.analyses.size());
+  pass.runs.resize(result.analyses.size());
   RunStart run_start;
-  if (result.calibration.starts_in_motion) {
+  if (calibrated_bias_always || result.calibration.starts_in_motion) {
     run_start.gyro_bias_rad_s = result.calibration.gyro_bias.gyro_bias_rad_s;
   }
   run_start.replay.gyro_timing = options.gyro_timing;
-  parallel_for(runs.size(), options.threads, [&](std::size_t i) {
+  parallel_for(pass.runs.size(), options.threads, [&](std::size_t i) {
     const std::string& name = names[i / modes.size()];
-    runs[i] = run_estimator(imu, name, modes[i % modes.size()], setup,
-                            result.calibration.init_window_s, run_start);
+    EstimatorRun& run = pass.runs[i];
+    run = run_estimator(imu, name, modes[i % modes.size()], setup, result.calibration.init_window_s,
+                        run_start);
     EstimatorAnalysis& a = result.analyses[i];
     a.estimator = name;
-    a.init = runs[i].init;
-    a.initial = runs[i].initial;
-    a.diagnostics = runs[i].diagnostics;
+    a.init = run.init;
+    a.initial = run.initial;
+    a.diagnostics = run.diagnostics;
     // Samples the screening removed never reached the estimator: counted with its rejections.
     a.diagnostics.rejected_acc += result.calibration.plausibility.acc.count;
     a.diagnostics.rejected_mag += result.calibration.plausibility.mag.count;
@@ -183,15 +196,65 @@ PipelineResult analyse_recording(const module::DecodedRecording& decoded,
     a.params_fingerprint = est::params_fingerprint(name, setup);
   });
   result.times.estimators_s = seconds_since(start);
+  return pass;
+}
 
-  start = Clock::now();
-  parallel_for(runs.size(), options.threads, [&](std::size_t i) {
+std::vector<TimedAttitude> attitude_series(std::span<const est::EstimateSample> estimates) {
+  std::vector<TimedAttitude> out;
+  out.reserve(estimates.size());
+  for (const est::EstimateSample& e : estimates) out.push_back({ns_to_s(e.t_ns), e.q_wb, true});
+  return out;
+}
+
+}  // namespace
+
+PipelineResult analyse_recording(const module::DecodedRecording& decoded,
+                                 std::span<const est::TruthSample> truth,
+                                 const std::optional<Vec3>& truth_b0,
+                                 const PipelineOptions& options) {
+  check_truth(truth, decoded.imu);
+  EstimatorPass pass = run_every_estimator(decoded.imu, truth_b0, options, false);
+  PipelineResult& result = pass.result;
+  const auto start = Clock::now();
+  parallel_for(pass.runs.size(), options.threads, [&](std::size_t i) {
     EstimatorAnalysis& a = result.analyses[i];
-    a.metrics = est::compute_run_metrics(truth, runs[i].estimates, options.metrics);
-    if (options.keep_estimates) a.estimates = std::move(runs[i].estimates);
+    a.metrics = est::compute_run_metrics(truth, pass.runs[i].estimates, options.metrics);
+    if (options.keep_estimates) a.estimates = std::move(pass.runs[i].estimates);
   });
   result.times.metrics_s = seconds_since(start);
-  return result;
+  return std::move(pass.result);
+}
+
+PipelineResult analyse_recording_against_attitude(const module::DecodedRecording& decoded,
+                                                  std::span<const est::TruthSample> truth,
+                                                  const PipelineOptions& options,
+                                                  const ScoreOptions& scoring) {
+  std::vector<TimedAttitude> truth_series;
+  truth_series.reserve(truth.size());
+  for (const est::TruthSample& t : truth) {
+    truth_series.push_back({ns_to_s(t.t_ns), t.q_wb, t.in_motion});
+  }
+  EstimatorPass pass = run_every_estimator(decoded.imu, std::nullopt, options, true);
+  PipelineResult& result = pass.result;
+  result.options["scoring"] = {{"metric", "BROAD"},
+                               {"tolerance_s", scoring.tolerance_s},
+                               {"moving_only", scoring.moving_only},
+                               {"remove_heading_offset", scoring.remove_heading_offset}};
+  result.options["gyro_timing"] =
+      options.gyro_timing == est::GyroTiming::kIntervalEndingAtSample ? "interval" : "hold";
+  const auto start = Clock::now();
+  parallel_for(pass.runs.size(), options.threads, [&](std::size_t i) {
+    EstimatorAnalysis& a = result.analyses[i];
+    try {
+      a.orientation =
+          score_orientation(attitude_series(pass.runs[i].estimates), truth_series, scoring);
+    } catch (const std::runtime_error& e) {
+      throw PipelineError(std::string("attitude truth: ") + e.what());
+    }
+    if (options.keep_estimates) a.estimates = std::move(pass.runs[i].estimates);
+  });
+  result.times.metrics_s = seconds_since(start);
+  return std::move(pass.result);
 }
 
 StaticResult analyse_static_recording(const module::DecodedRecording& decoded,

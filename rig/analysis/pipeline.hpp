@@ -42,6 +42,7 @@
 #include "estimators/replay.hpp"
 #include "rig/analysis/allan_report.hpp"
 #include "rig/analysis/hard_iron.hpp"
+#include "rig/analysis/orientation_scores.hpp"
 #include "rig/common/version.hpp"
 #include "rig/module/recording_decoder.hpp"
 
@@ -133,6 +134,9 @@ struct EstimatorAnalysis {
   nlohmann::json params;           // every parameter in effect: key → number, array or text
   std::string params_fingerprint;  // est::params_fingerprint()
   std::vector<est::EstimateSample> estimates;  // empty unless PipelineOptions::keep_estimates
+  /// Against an attitude truth (analyse_recording_against_attitude): BROAD's scores instead of
+  /// `metrics`, which then stay default.
+  std::optional<OrientationScores> orientation;
 };
 
 struct PipelineResult {
@@ -157,6 +161,21 @@ PipelineResult analyse_recording(const module::DecodedRecording& decoded,
                                  std::span<const est::TruthSample> truth,
                                  const std::optional<Vec3>& truth_b0,
                                  const PipelineOptions& options);
+
+/// The truth method of an attitude series imported from elsewhere (`rig import --truth` with
+/// t_s,qw,qx,qy,qz[,moving], BROAD's layout; docs/exchange.md): its samples are on the truth's own
+/// clock, not one per gyro sample, so it is scored as `rig estimate --truth` scores.
+inline constexpr std::string_view kAttitudeTruthMethod = "import-attitude";
+
+/// A recording from elsewhere against an attitude truth (t_ns, q_wb, in_motion as BROAD's moving
+/// flag; other fields unused): every estimator × init mode run exactly as `rig estimate` runs it
+/// (calibrate_recording, the calibrated gyro bias as start, the options' gyro timing and
+/// overrides) and scored with BROAD's metric (score_orientation with `scoring`). Throws as
+/// analyse_recording, and PipelineError when no truth sample can be scored.
+PipelineResult analyse_recording_against_attitude(const module::DecodedRecording& decoded,
+                                                  std::span<const est::TruthSample> truth,
+                                                  const PipelineOptions& options,
+                                                  const ScoreOptions& scoring = {});
 
 /// A static run: Allan analysis of gyro and accelerometer and their noise models.
 struct StaticResult {

@@ -6,9 +6,12 @@
 
 #include "db/metric_rows.hpp"
 #include "db/sqlite.hpp"
+#include "estimators/plausibility.hpp"
 #include "rig/analysis/analysis_util.hpp"
+#include "rig/analysis/orientation_metrics.hpp"
 #include "rig/analysis/recorded_samples.hpp"
 #include "rig/analysis/run_estimators.hpp"
+#include "rig/io/float_format.hpp"
 
 namespace imurig::analysis {
 namespace {
@@ -90,6 +93,22 @@ db::RunRecord resolve_run(db::Store& store, std::string_view spec) {
   return require_run(store, ids.front());
 }
 
+namespace {
+
+// A recording from elsewhere scored against an attitude truth is analysed as `rig estimate`
+// analyses it (docs/estimators.md, "Real recordings"): a samples CSV carries no gyro range (nothing
+// is clipped, impossible rates are still screened) and its gyro samples stand for the interval
+// ending at them. A module recording keeps its range and timing. The user's overrides come after.
+PipelineOptions as_estimate_runs_it(PipelineOptions options, const db::RecordingRecord& recording) {
+  if (!is_samples_csv(recording)) return options;
+  options.gyro_timing = est::GyroTiming::kIntervalEndingAtSample;
+  options.overrides.insert(options.overrides.begin(),
+                           {"gyro_range", io::format_shortest(est::kMaxPlausibleGyrRadS)});
+  return options;
+}
+
+}  // namespace
+
 StoredAnalysis analyse_stored_run(db::Store& store, db::RunId id, const StoredRunOptions& options) {
   StoredAnalysis out;
   auto start = Clock::now();
@@ -119,9 +138,13 @@ StoredAnalysis analyse_stored_run(db::Store& store, db::RunId id, const StoredRu
 
   PipelineOptions pipeline = options.pipeline;
   if (options.store_estimates) pipeline.keep_estimates = true;
+  const bool attitude_truth = truth && truth->method == kAttitudeTruthMethod;
+  if (attitude_truth) pipeline = as_estimate_runs_it(pipeline, *recording);
   try {
     if (out.is_static) {
       out.static_result = analyse_static_recording(decoded, pipeline);
+    } else if (attitude_truth) {
+      out.result = analyse_recording_against_attitude(decoded, truth->series, pipeline);
     } else {
       out.result = analyse_recording(decoded, truth->series, truth_reference_field(truth->summary),
                                      pipeline);
@@ -156,7 +179,8 @@ StoredAnalysis analyse_stored_run(db::Store& store, db::RunId id, const StoredRu
       row.options["estimates_stored"] = options.store_estimates;
       row.diagnostics = db::diagnostics_json(a.diagnostics);
       row.program_version = pipeline.program_version;
-      row.metrics = db::metric_rows(a.metrics);
+      row.metrics =
+          a.orientation ? orientation_metric_rows(*a.orientation) : db::metric_rows(a.metrics);
       if (options.store_estimates) row.estimates = a.estimates;
       out.analyses.push_back(store.store_analysis(id, row));
     }

@@ -40,17 +40,16 @@ est::NoiseTerm parse_term(const std::string& text, const std::string& option) {
   for (est::NoiseTerm t : est::kNoiseTerms) {
     if (text == est::symbol(t) || text == est::to_string(t)) return t;
   }
-  throw std::invalid_argument(option + ": unknown term '" + text +
-                              "' (Q, N, B, K, R or quantization, random_walk, bias_instability, "
-                              "rate_random_walk, rate_ramp)");
+  throw UsageError(option + ": unknown term '" + text +
+                   "' (Q, N, B, K, R or quantization, random_walk, bias_instability, "
+                   "rate_random_walk, rate_ramp)");
 }
 
 // --window K=10:1000 → the rate-random-walk window [10, 1000] s; --window B=off disables B.
 void apply_window(const std::string& spec, est::IdentifyOptions& o) {
   const std::string option = "--window '" + spec + "'";
   const std::size_t eq = spec.find('=');
-  if (eq == std::string::npos)
-    throw std::invalid_argument(option + ": expected TERM=LO:HI or TERM=off");
+  if (eq == std::string::npos) throw UsageError(option + ": expected TERM=LO:HI or TERM=off");
   const est::NoiseTerm term = parse_term(spec.substr(0, eq), option);
   const std::string range = spec.substr(eq + 1);
   if (range == "off") {
@@ -58,8 +57,7 @@ void apply_window(const std::string& spec, est::IdentifyOptions& o) {
     return;
   }
   const std::size_t colon = range.find(':');
-  if (colon == std::string::npos)
-    throw std::invalid_argument(option + ": expected LO:HI in seconds");
+  if (colon == std::string::npos) throw UsageError(option + ": expected LO:HI in seconds");
   try {
     std::size_t used = 0;
     const std::string lo_text = range.substr(0, colon);
@@ -71,7 +69,7 @@ void apply_window(const std::string& spec, est::IdentifyOptions& o) {
     if (!(lo > 0.0 && hi >= lo)) throw std::invalid_argument("");
     o.windows[est::term_index(term)] = est::TauWindow{lo, hi};
   } catch (const std::logic_error&) {
-    throw std::invalid_argument(option + ": LO:HI must be numbers with 0 < LO <= HI (seconds)");
+    throw UsageError(option + ": LO:HI must be numbers with 0 < LO <= HI (seconds)");
   }
 }
 

@@ -323,14 +323,14 @@ void run_mag(const MagOptions& o) {
   est::MagCalOptions options;
   if (*model == est::MagFitModel::kEllipsoid) {
     if (o.expected_horizontal_uT) {
-      throw std::invalid_argument(
+      throw UsageError(
           "--expected-horizontal-ut applies to the circle and ellipse fits; the ellipsoid's "
           "radius is the total field: use --expected-total-ut");
     }
     if (o.expected_total_uT) options.expected_radius_uT = *o.expected_total_uT;
   } else {
     if (o.expected_total_uT) {
-      throw std::invalid_argument(
+      throw UsageError(
           "--expected-total-ut applies to the ellipsoid fit; a turntable circle's radius is the "
           "horizontal field: use --expected-horizontal-ut");
     }
@@ -338,7 +338,7 @@ void run_mag(const MagOptions& o) {
   }
   for (const std::optional<double>& e : {o.expected_horizontal_uT, o.expected_total_uT}) {
     if (e && !(*e > 0.0 && std::isfinite(*e))) {
-      throw std::invalid_argument("expected field must be positive, is " + fmt::format("{:g}", *e));
+      throw UsageError("expected field must be positive, is " + fmt::format("{:g}", *e));
     }
   }
   if (o.min_arc_deg) {

@@ -31,8 +31,8 @@ void run_compare(const CompareOptions& o) {
   FilterOptions f = o.filter;
   if (!o.campaign_arg.empty()) {
     if (!f.campaign.empty() && f.campaign != o.campaign_arg) {
-      throw std::invalid_argument("give the campaign once: CAMPAIGN '" + o.campaign_arg +
-                                  "' and --campaign '" + f.campaign + "' differ");
+      throw UsageError("give the campaign once: CAMPAIGN '" + o.campaign_arg +
+                       "' and --campaign '" + f.campaign + "' differ");
     }
     f.campaign = o.campaign_arg;
   }

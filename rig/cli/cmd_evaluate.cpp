@@ -57,14 +57,14 @@ void run_evaluate(const EvaluateOptions& o) {
   std::vector<ScorePair> pairs;
   if (!o.dir.empty()) {
     if (!o.estimate.empty() || !o.truth.empty()) {
-      throw std::invalid_argument(
+      throw UsageError(
           "--dir scores a directory of pairs; give it without "
           "--estimate/--truth");
     }
     pairs = score_pairs_in(o.dir);
   } else {
     if (o.estimate.empty() || o.truth.empty()) {
-      throw std::invalid_argument("give --estimate and --truth, or --dir");
+      throw UsageError("give --estimate and --truth, or --dir");
     }
     pairs.push_back({fs::path(o.estimate).stem().string(), o.estimate, o.truth});
   }

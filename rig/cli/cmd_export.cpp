@@ -72,7 +72,7 @@ void run_export_campaign(const ExportOptions& o) {
 void run_export_noise(const ExportOptions& o) {
   require_db(o.db);
   if (o.kalibr.empty() && o.json.empty() && o.out.empty()) {
-    throw std::invalid_argument(
+    throw UsageError(
         "export noise: give --out DIR (imu.yaml and noise.json), --kalibr FILE or --noise-json "
         "FILE");
   }

@@ -9,12 +9,14 @@
 #include <string>
 
 #include "db/store.hpp"
+#include "rig/analysis/run_estimators.hpp"
 #include "rig/analysis/stored_run.hpp"
 #include "rig/cli/commands.hpp"
 #include "rig/cli/option_checks.hpp"
 #include "rig/common/version.hpp"
 #include "rig/exchange/run_import.hpp"
 #include "rig/io/json_output.hpp"
+#include "rig/io/result_table.hpp"
 
 namespace imurig::cli {
 namespace {
@@ -50,6 +52,27 @@ void print_import_record(const ImportCliOptions& o, const exchange::ImportResult
       io::parse_output_format(o.format));
 }
 
+bool has_orientation_scores(const analysis::StoredAnalysis& a) {
+  return !a.result.analyses.empty() && a.result.analyses.front().orientation.has_value();
+}
+
+// Against an attitude truth: each analysis's BROAD scores (moving samples, no heading offset), as
+// `rig estimate --truth` prints them for one estimator.
+io::ResultTable orientation_table(const analysis::StoredAnalysis& a) {
+  io::ResultTable table({{"estimator"},
+                         {"init"},
+                         {"total_deg", 3},
+                         {"heading_deg", 3},
+                         {"inclination_deg", 3},
+                         {"scored", 0}});
+  for (const analysis::EstimatorAnalysis& e : a.result.analyses) {
+    const analysis::OrientationScores& s = *e.orientation;
+    table.add_row({e.estimator, std::string(analysis::to_string(e.init)), s.total_deg,
+                   s.heading_deg, s.inclination_deg, static_cast<std::int64_t>(s.scored)});
+  }
+  return table;
+}
+
 void run_import(const ImportCliOptions& o) {
   exchange::ImportOptions options;
   options.file = o.file;
@@ -61,8 +84,7 @@ void run_import(const ImportCliOptions& o) {
   options.program_version = imurig::program_version();
   options.accept_damaged = o.accept_damaged;
   if (o.analyze && options.kind == db::RunKind::kRotation && !options.truth) {
-    throw std::invalid_argument(
-        "--analyze: a rotation run needs --truth truth.csv for its metrics");
+    throw UsageError("--analyze: a rotation run needs --truth truth.csv for its metrics");
   }
   // Read and check first: a refused import leaves no trace, not even a new empty database.
   const exchange::PreparedImport prepared = exchange::prepare_import(options);
@@ -100,6 +122,8 @@ void run_import(const ImportCliOptions& o) {
     std::cerr << "  " << a.noise_models.size() << " noise models stored (Allan analysis)\n";
   } else {
     std::cerr << "  " << a.analyses.size() << " analyses stored\n";
+    if (table && has_orientation_scores(a))
+      orientation_table(a).write(std::cout, io::OutputFormat::kTable);
   }
   if (!table) print_import_record(o, r, a.analyses.size(), true);
 }
@@ -120,7 +144,9 @@ void add_import_command(CLI::App& app) {
   cmd->add_option("--rate", o->rate_dps, "Main table rate, deg/s (informational; 0 to 10000)")
       ->check(finite_in(0.0, 10000.0))
       ->capture_default_str();
-  cmd->add_option("--truth", o->truth, "Truth CSV (the exported truth.csv layout)");
+  cmd->add_option("--truth", o->truth,
+                  "Truth CSV: the exported truth.csv layout, or an attitude series "
+                  "t_s,qw,qx,qy,qz[,moving] (NED) scored with BROAD's metric");
   cmd->add_flag("--analyze", o->analyze, "Analyse the run right away (and mark it complete)");
   cmd->add_flag("--accept-damaged", o->accept_damaged,
                 "Store a .bin that does not decode complete (truncated, bad blocks, garbage after "

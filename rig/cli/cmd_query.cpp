@@ -58,8 +58,9 @@ void add_query_command(CLI::App& app) {
   auto runs = std::make_shared<QueryOptions>();
   add_listing(*query, "runs", "Run attempts (status, reason, devices, times)", runs)
       ->callback([runs] {
+        const results::RunFilter filter = runs->filter.to_filter();  // usage errors first
         db::Store store = open_results_database(runs->filter.db);
-        results::query_runs(store, runs->filter.to_filter(), limits_of(*runs))
+        results::query_runs(store, filter, limits_of(*runs))
             .write(std::cout, io::parse_output_format(runs->format));
       });
 
@@ -67,8 +68,9 @@ void add_query_command(CLI::App& app) {
   add_listing(*query, "campaigns", "Campaigns with their progress (having a matching run)",
               campaigns)
       ->callback([campaigns] {
+        const results::RunFilter filter = campaigns->filter.to_filter();  // usage errors first
         db::Store store = open_results_database(campaigns->filter.db);
-        results::query_campaigns(store, campaigns->filter.to_filter(), limits_of(*campaigns))
+        results::query_campaigns(store, filter, limits_of(*campaigns))
             .write(std::cout, io::parse_output_format(campaigns->format));
       });
 
@@ -77,8 +79,9 @@ void add_query_command(CLI::App& app) {
               "Newest analysis per run x estimator x init: Table 5 values and headline errors", res)
       ->add_option("--metric", res->metrics, "Also this metric as a column (repeatable)");
   query->get_subcommand("results")->callback([res] {
+    const results::RunFilter filter = res->filter.to_filter();  // usage errors first
     db::Store store = open_results_database(res->filter.db);
-    results::query_results(store, res->filter.to_filter(), res->metrics, limits_of(*res))
+    results::query_results(store, filter, res->metrics, limits_of(*res))
         .write(std::cout, io::parse_output_format(res->format));
   });
 

@@ -95,12 +95,12 @@ struct Rig {
 // that QEMU cannot honour are refused rather than ignored.
 std::unique_ptr<Rig> open_qemu_rig(const RigOptions& o) {
   if (o.time_scale != 0.0 && o.time_scale != 1.0) {
-    throw std::invalid_argument(fmt::format(
+    throw UsageError(fmt::format(
         "--time-scale {}: --module qemu runs on wall time (QEMU's clock), so it implies 1",
         o.time_scale));
   }
   if (!o.faults.empty() || o.clock_ppm != 0.0 || o.jitter || !o.sd_dir.empty()) {
-    throw std::invalid_argument(
+    throw UsageError(
         "--faults, --clock-ppm, --host-jitter and --sd-dir act on the simulated module: "
         "--module qemu runs the firmware image as it is (its recordings live in its RAM)");
   }
@@ -210,7 +210,7 @@ void attach(campaign::CampaignEngine& engine, const RunOptions& o,
 void check_fault_runs(const RigOptions& r, std::size_t runs, const std::string& campaign_name) {
   for (const campaign::SimFault& f : campaign::parse_sim_faults(r.faults)) {
     if (static_cast<std::size_t>(f.run) > runs) {
-      throw std::invalid_argument(
+      throw UsageError(
           fmt::format("--faults {}: names run {}, but campaign {} has {} run{} (1 to {})", r.faults,
                       f.run, campaign_name, runs, runs == 1 ? "" : "s", runs));
     }

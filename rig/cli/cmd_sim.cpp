@@ -76,16 +76,16 @@ struct SimOptions {
 std::optional<sim::FaultWindow> window(const std::vector<double>& v, const char* option) {
   if (v.empty()) return std::nullopt;
   if (v.size() != 2 || !(v[0] >= 0.0) || !(v[1] > 0.0)) {
-    throw std::invalid_argument(std::string(option) +
-                                " takes START,DURATION in simulated seconds (START >= 0, "
-                                "DURATION > 0)");
+    throw UsageError(std::string(option) +
+                     " takes START,DURATION in simulated seconds (START >= 0, "
+                     "DURATION > 0)");
   }
   return sim::FaultWindow{v[0], v[1]};
 }
 
 void check_rate(double r, const char* option) {
   if (!(r >= 0.0 && r <= 1.0)) {
-    throw std::invalid_argument(std::string(option) + " must be a probability in [0, 1]");
+    throw UsageError(std::string(option) + " must be a probability in [0, 1]");
   }
 }
 
@@ -122,12 +122,12 @@ void run_sim(const SimOptions& o) {
   campaign::check_sim_time_scale(o.time_scale, "--time-scale");
   const bool qemu = !o.no_module && o.module == "qemu";
   if (qemu && o.time_scale != 1.0) {
-    throw std::invalid_argument(fmt::format(
+    throw UsageError(fmt::format(
         "--time-scale {}: --module qemu runs on wall time (QEMU's clock), so it needs 1",
         o.time_scale));
   }
   if (qemu && (!o.sd_dir.empty() || o.clock_ppm != 0.0)) {
-    throw std::invalid_argument(
+    throw UsageError(
         "--sd-dir and --clock-ppm are the simulated module's: --module qemu records into the "
         "image's RAM on QEMU's clock");
   }

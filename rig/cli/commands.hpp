@@ -9,6 +9,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "rig/common/usage_error.hpp"
+
 namespace imurig::cli {
 
 using AddCommand = void (*)(CLI::App& app);
@@ -29,10 +31,7 @@ inline constexpr int kExitFailed = 3;       // the command could not do its work
 /// A command line the command itself refuses (a value CLI11 cannot check: a `--param` without
 /// '=', an option that needs another): exit status kExitUsage, like CLI11's own refusals. The
 /// message names the option.
-class UsageError : public std::invalid_argument {
- public:
-  using std::invalid_argument::invalid_argument;
-};
+using UsageError = ::imurig::UsageError;
 
 /// Thrown by a command that finished its work but must exit non-zero without an error message
 /// (e.g. `rig compare --limits` when a limit fails: exit status 1). main() returns code().

@@ -1,5 +1,6 @@
 #include "rig/cli/query_options.hpp"
 
+#include "rig/cli/commands.hpp"
 #include "rig/cli/option_checks.hpp"
 
 #include <filesystem>
@@ -29,7 +30,19 @@ std::vector<std::string> split_commas(const std::vector<std::string>& values) {
 
 }  // namespace
 
+// A filter the results layer refuses (a bad date, rate range, status, estimator or --where) is a
+// wrong command line: exit status 2, the message naming the option as the results layer wrote it.
 results::RunFilter FilterOptions::to_filter() const {
+  try {
+    return build_filter();
+  } catch (const UsageError&) {
+    throw;
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+}
+
+results::RunFilter FilterOptions::build_filter() const {
   results::RunFilter f;
   f.since = optional_text(since);
   f.until = optional_text(until);

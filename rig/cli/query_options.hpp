@@ -23,7 +23,11 @@ struct FilterOptions {
   std::vector<std::string> where;
   bool latest = false;
 
+  /// The filter; a value the results layer refuses throws UsageError (exit status 2).
   results::RunFilter to_filter() const;
+
+ private:
+  results::RunFilter build_filter() const;
 };
 
 /// Adds --db, --since, --until, --campaign, --sequence, --rate, --module, --firmware,

@@ -11,7 +11,9 @@
 #include <vector>
 
 #include "firmware-protocol/crc32.hpp"
+#include "rig/analysis/pipeline.hpp"
 #include "rig/analysis/recorded_samples.hpp"
+#include "rig/exchange/attitude_truth.hpp"
 #include "rig/exchange/truth_csv.hpp"
 #include "rig/io/recording_csv.hpp"
 #include "rig/io/text_file.hpp"
@@ -152,7 +154,14 @@ PreparedImport prepare_import(const ImportOptions& o) {
   std::optional<TruthFile>& truth = p.truth;
   if (o.truth) {
     const std::string tname = o.truth->string();
-    truth = parse_truth_csv(io::read_text_file(*o.truth), tname);
+    const std::string text = io::read_text_file(*o.truth);
+    if (is_attitude_truth_header(text)) {
+      truth = read_attitude_truth(*o.truth, imu.gyr);
+      p.gyro_samples = imu.gyr.size();
+      p.record_s = span_s(imu.gyr);
+      return p;
+    }
+    truth = parse_truth_csv(text, tname);
     if (truth->series.size() != imu.gyr.size()) {
       throw std::runtime_error(tname + ": " + std::to_string(truth->series.size()) +
                                " truth rows, but the recording has " +
@@ -187,7 +196,9 @@ db::TruthId store_import_truth(db::Store& store, db::RunId run_id, const ImportO
   summary["imported_from"] = o.truth->filename().string();
   if (truth.meta.contains("method")) summary["original_method"] = truth.meta.at("method");
   db::NewTruth t;
-  t.method = "import";
+  const bool attitude = truth.meta.value("method", "") == analysis::kAttitudeTruthMethod;
+  t.method = attitude ? std::string(analysis::kAttitudeTruthMethod) : "import";
+  if (attitude) summary.erase("original_method");
   if (truth.meta.contains("flags") && truth.meta.at("flags").is_array()) {
     for (const auto& f : truth.meta.at("flags")) {
       if (f.is_string()) t.flags.push_back(f.get<std::string>());

@@ -11,8 +11,13 @@
 //    (rig/analysis/recorded_samples.hpp); format_version 1 is that layout's version.
 // Each import adds one run to a campaign of RigKind::kImport: a new one (named by `campaign`, or
 // "import <file name>"), or the newest import campaign of that name when one exists. The truth
-// (truth_csv.hpp layout, method "import") must have one sample per gyro sample at the same time
-// stamps; its summary (reference field b0) comes from the file's "# imurig-truth" line.
+// has one of two layouts, told apart by its header:
+//  - the exported truth.csv (truth_csv.hpp, method "import"): one sample per gyro sample at the
+//    same time stamps; its summary (reference field b0) comes from the file's "# imurig-truth"
+//    line; the pipeline computes every metric of the paper's study;
+//  - an attitude series t_s,qw,qx,qy,qz[,moving] (attitude_truth.hpp, method "import-attitude",
+//    BROAD's layout): on its own clock, scored by nearest timestamp with BROAD's metric
+//    (rig/analysis/orientation_metrics.hpp names the stored metrics).
 // Everything is read and checked before the first write, so a refused import stores nothing.
 #pragma once
 

@@ -5,7 +5,9 @@
 #include <stdexcept>
 
 #include "db/metric_rows.hpp"
+#include "rig/analysis/orientation_metrics.hpp"
 #include "rig/analysis/stored_run.hpp"
+#include "rig/common/usage_error.hpp"
 #include "rig/exchange/damaged_run.hpp"
 
 namespace imurig::results {
@@ -271,6 +273,10 @@ io::ResultTable metric_catalogue() {
   m.container_acceleration = est::ContainerAccelerationError{};
   io::ResultTable table({{"metric"}, {"unit"}});
   for (const db::MetricValue& v : db::metric_rows(m)) table.add_row({v.name, v.unit});
+  // Analyses against an attitude truth (rig import --truth in BROAD's layout).
+  for (const db::MetricValue& v : analysis::orientation_metric_rows({})) {
+    table.add_row({v.name, v.unit});
+  }
   return table;
 }
 
@@ -286,9 +292,9 @@ void require_metric_name(db::Store& store, std::string_view option, std::string_
         k.substr(0, 4) == name.substr(0, std::min<std::size_t>(4, name.size()));
     if (shares_start) close += (close.empty() ? "" : ", ") + k;
   }
-  throw std::invalid_argument(std::string(option) + " '" + std::string(name) + "': no such metric" +
-                              (close.empty() ? std::string(" (rig query metrics lists them)")
-                                             : " (did you mean one of: " + close + "?)"));
+  throw UsageError(std::string(option) + " '" + std::string(name) + "': no such metric" +
+                   (close.empty() ? std::string(" (rig query metrics lists them)")
+                                  : " (did you mean one of: " + close + "?)"));
 }
 
 }  // namespace imurig::results

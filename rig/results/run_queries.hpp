@@ -57,8 +57,8 @@ RunDetail query_run(db::Store& store, std::string_view spec);
 /// Every metric the analysis pipeline stores, with its unit (db/metric_rows.hpp): what --where,
 /// --metric and limits files can name.
 io::ResultTable metric_catalogue();
-/// Throws std::invalid_argument when `name` is not a metric known to the program or stored in
-/// the database, listing the close ones.
+/// Throws UsageError (rig/common/usage_error.hpp) when `name` is not a metric known to the program
+/// or stored in the database, listing the close ones.
 void require_metric_name(db::Store& store, std::string_view option, std::string_view name);
 
 }  // namespace imurig::results

@@ -10,13 +10,17 @@
 #include <array>
 #include <string>
 
+#include "db/store.hpp"
 #include "estimators/plausibility.hpp"
 #include "estimators/registry.hpp"
 #include "rig/analysis/orientation_scores.hpp"
 #include "rig/analysis/pipeline.hpp"
 #include "rig/analysis/run_estimators.hpp"
+#include "rig/analysis/stored_run.hpp"
+#include "rig/exchange/run_import.hpp"
 #include "rig/io/float_format.hpp"
 #include "rig/io/recording_csv.hpp"
+#include "tests/support/rig_cli.hpp"
 
 namespace imurig {
 namespace {
@@ -77,6 +81,41 @@ TEST(BroadAccuracy, RcfBeatsVqfOnEveryTrialAndOnTheMean) {
   std::printf("mean total %.3f (VQF %.2f)\n", mean,
               vqf_sum / static_cast<double>(kBroadTrials.size()));
   EXPECT_LE(mean, 2.35);
+}
+
+// `rig import TRIAL.csv --truth TRIAL_truth.csv --analyze` stores every estimator's BROAD scores;
+// rcf's (aligned init, as `rig estimate` runs it) are the scores above, bit for bit.
+TEST(BroadAccuracy, ImportAnalyzeStoresTheScoresRigEstimateGives) {
+  const BroadTrial& trial = kBroadTrials[0];
+  const std::string base = std::string(IMURIG_BROAD_DIR) + "/" + trial.name;
+  const std::filesystem::path dir = test::fresh_scratch_dir("imurig_broad_import");
+  db::Store store(dir / "broad.db");
+  exchange::ImportOptions import;
+  import.file = base + ".csv";
+  import.truth = base + "_truth.csv";
+  const exchange::ImportResult imported = exchange::import_recording(store, import);
+  ASSERT_TRUE(imported.truth.has_value());
+  const analysis::StoredAnalysis a = analysis::analyse_stored_run(store, imported.run.id, {});
+  ASSERT_FALSE(a.analyses.empty());
+  const analysis::OrientationScores expected = score_broad_trial(trial.name);
+  bool found = false;
+  for (const db::AnalysisRecord& r : store.load_analyses(imported.run.id)) {
+    if (r.estimator != "rcf" || r.init_mode != "aligned") continue;
+    found = true;
+    for (const db::MetricValue& m : r.metrics) {
+      if (m.name == "broad_total_rmse_deg") {
+        EXPECT_EQ(m.value, expected.total_deg);
+      }
+      if (m.name == "broad_inclination_rmse_deg") {
+        EXPECT_EQ(m.value, expected.inclination_deg);
+      }
+      if (m.name == "broad_scored_samples") {
+        EXPECT_EQ(m.value, static_cast<double>(expected.scored));
+      }
+    }
+  }
+  EXPECT_TRUE(found);
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

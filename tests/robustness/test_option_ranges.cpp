@@ -57,7 +57,7 @@ TEST(OptionRanges, AFaultNamingARunTheCampaignDoesNotHaveIsRefused) {
   const fs::path dir = scratch_dir("faults_table4");
   const RigResult r = run_rig("run table4 --sim --quiet --faults link-loss:2,stall:9 --db " +
                               (dir / "x.db").string());
-  EXPECT_EQ(r.exit_code, 3) << r.out << r.err;
+  EXPECT_EQ(r.exit_code, 2) << r.out << r.err;  // a usage error: nothing ran
   EXPECT_TRUE(contains(r.err, "names run 9, but campaign")) << r.err;
   EXPECT_TRUE(contains(r.err, "has 5 runs (1 to 5)")) << r.err;
 }
@@ -90,6 +90,24 @@ TEST(OptionRanges, RefusedCommandLinesExitTwoAndFailedWorkExitsThree) {
       "/dev/null");
   EXPECT_EQ(failed.exit_code, 3) << failed.out << failed.err;
   EXPECT_TRUE(contains(failed.err, "/nonexistent/r.csv")) << failed.err;
+}
+
+// A filter the results layer refuses is a usage error too, found before the database is opened:
+// the missing database is not what the user hears about.
+TEST(OptionRanges, RefusedQueryFiltersExitTwoBeforeTheDatabaseIsOpened) {
+  const std::string db = (scratch_dir("query") / "missing.db").string();
+  const RigResult date = run_rig("query runs --db " + db + " --since 2026-02-31");
+  EXPECT_EQ(date.exit_code, 2) << date.out << date.err;
+  EXPECT_TRUE(contains(date.err, "--since '2026-02-31': 2026-02 has no day 31")) << date.err;
+  const RigResult rate = run_rig("query results --db " + db + " --rate 90:18");
+  EXPECT_EQ(rate.exit_code, 2) << rate.out << rate.err;
+  EXPECT_TRUE(contains(rate.err, "--rate '90:18'")) << rate.err;
+  const RigResult estimator = run_rig("compare --db " + db + " --estimator kalman");
+  EXPECT_EQ(estimator.exit_code, 2) << estimator.out << estimator.err;
+  EXPECT_TRUE(contains(estimator.err, "--estimator 'kalman': unknown estimator")) << estimator.err;
+  const RigResult missing = run_rig("query runs --db " + db + " --since 2026-02-28");
+  EXPECT_EQ(missing.exit_code, 3) << missing.out << missing.err;
+  EXPECT_TRUE(contains(missing.err, db)) << missing.err;
 }
 
 }  // namespace

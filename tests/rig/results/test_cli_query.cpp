@@ -102,14 +102,15 @@ TEST_F(CliQuery, CompareAndLimitsExitStatus) {
 
 TEST_F(CliQuery, ErrorsNameTheProblemAndTheDatabaseIsUnchanged) {
   const std::string before = db::sha256_hex(slurp(db_.path()));
+  // A wrong option value is a usage error (2); a wrong limits file is a failed command (3).
   Result r = rig("query runs --rate fast");
-  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--rate 'fast'"), std::string::npos) << r.err;
   r = rig("query results --where 'total<1'");
-  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("'total': no such metric"), std::string::npos) << r.err;
   r = rig("compare --metric nope");
-  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_EQ(r.exit_code, 2);
   const fs::path broken = db_.dir() / "broken.toml";
   std::ofstream(broken) << "[[limit]]\nmetric = \"total_error_rmse_deg\"\nhihg = 1\n";
   r = rig("compare --limits " + broken.string());
