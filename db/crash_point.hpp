@@ -1,7 +1,8 @@
-// Named crash points (design.md §7): crash safety is tested by killing the process at exact,
-// named places — inside an open transaction, after a commit, mid-download — instead of at random
-// times. Production code calls crash_point("db.store_recording.before_commit") at such places;
-// it does nothing unless the environment variable IMURIG_CRASH_AT names that point.
+// Named crash points (docs/development.md, "Test policy"): crash safety is tested by killing the
+// process at exact, named places — inside an open transaction, after a commit, mid-download —
+// instead of at random times, so every failure is reproducible. Production code calls
+// crash_point("db.store_recording.before_commit") at such places; it does nothing unless the
+// environment variable IMURIG_CRASH_AT names that point.
 #pragma once
 
 #include <string_view>

@@ -4,7 +4,7 @@
 // Decision: real campaigns get random version-4 UUIDs from the OS (std::random_device, i.e.
 // getrandom(2)/urandom on Linux): unique across machines without coordination. A campaign that
 // asks for deterministic ids (NewCampaign::id_seed, used by simulated campaigns so that the same
-// seed twice gives identical databases, issue 7) gets version-8 UUIDs (RFC 9562 §5.8, "custom")
+// seed twice gives identical databases) gets version-8 UUIDs (RFC 9562 §5.8, "custom")
 // whose 122 free bits are the first bits of SHA-256 over a description of what is named, e.g.
 // "imurig campaign seed=7 ordinal=1". The version nibble (4 or 8) tells the two kinds apart.
 #pragma once

@@ -1,5 +1,5 @@
-// `eskf`: the paper's error-state Kalman filter (Buntkiel et al., eqs. (1)–(2) and the error
-// model; Solà 2017 §5–§7), with the paper's measurement models corrected (design.md §4).
+// `eskf`: the paper's error-state Kalman filter (Buntkiel et al., eqs. (1)–(2) and the error model;
+// Solà 2017 §5–§7), with the paper's measurement models corrected (docs/estimators.md, "ESKF").
 //
 // Nominal state (q_wb, b_g); error state (δθ, δb_g) with the LOCAL error q_true = q ⊗ Exp(δθ);
 // P is 6×6.

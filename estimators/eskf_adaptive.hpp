@@ -8,7 +8,7 @@
 //   d² = the larger of the low-passed excess energies (time constant acc_deweight_tau, 0.2 s)
 //     e_norm = (‖a‖ − g)² − σ0²           (norm mismatch: attitude-independent),
 //     e_res  = ‖a − h‖² − tr(H P Hᵀ) − 3σ0²  (residual after the predicted gravity),
-//   i.e. the brief's d = max(|‖a‖ − g|, ‖a − g h_a(q)‖), each minus what sensor noise and the
+//   i.e. the disturbance d = max(|‖a‖ − g|, ‖a − g h_a(q)‖), each minus what sensor noise and the
 //   filter's own attitude uncertainty already explain. Without the subtraction d ≈ √3 σ0 at rest
 //   and σ would double for no reason; without the low-pass, noise alone would de-weight. Noise
 //   averages to zero in the low-pass (each sample is floored at −3σ0², so a large start-up P

@@ -24,7 +24,8 @@
 
 namespace imurig::est {
 
-/// Defaults derived from the paper's noise (design.md §1, sensor_noise.hpp).
+/// Defaults derived from the paper's noise (sensor_noise.hpp; docs/conventions.md,
+/// "Reading the paper's Tables 1–3").
 /// Gyro white-noise density with the register rounding added: per-sample σ² = N²/Δt + LSB²/12,
 /// expressed again as a density √(N² + LSB² Δt / 12), Δt = 0.01 s.
 Vec3 eskf_default_gyro_noise();

@@ -44,7 +44,7 @@ ErrorTransition error_transition(const RotationStep& step, double dt);
 /// Nominal attitude propagation q ⊗ Exp(ω dt) (paper eq. (1) with zero-order hold), renormalised.
 Quat propagate_attitude(const Quat& q_wb, const RotationStep& step);
 
-// ---- accelerometer, normalised (eskf; paper's model corrected, design.md §4) ----------------
+// ---- accelerometer, normalised (eskf; the paper's model corrected: docs/estimators.md, "ESKF")
 
 /// h_a(q) = −R(q)ᵀ e3: the direction of the specific force at rest, body frame. (The paper prints
 /// R{q} e3, which contradicts its own eq. (1); at rest f_B = R(q)ᵀ(0 − g_W) = −g R(q)ᵀ e3.)

@@ -1,6 +1,6 @@
-// Initial filter state from the rest phase at the start of a recording (design.md §1 "initial
-// conditions", §4 "two initialisation modes"), the q-method weights of the paper's eq. (3), and
-// the magnetic reference B0 for recorded data (design.md §3 "Magnetic reference").
+// Initial filter state from the rest phase at the start of a recording (the two initialisation
+// modes of docs/estimators.md, "Initialisation"), the q-method weights of the paper's eq. (3), and
+// the magnetic reference B0 for recorded data (docs/conventions.md, "Measurements").
 //
 // Windows: each sensor's window is its first `window_s` seconds on its own clock,
 // [t_first, t_first + window_s), since each sensor keeps its own timestamps. The recording is
@@ -60,11 +60,11 @@ Quat tilt_from_accelerometer(const Vec3& acc_body);
 /// either window is empty or the horizontal field is too small to define north.
 Vec3 reference_field_from_rest(const ImuRecording& recording, double window_s = 60.0);
 
-/// q-method weights a_i = 1/σ_i² (paper eq. (3), design.md §1). σ_i is the largest per-axis
-/// standard deviation over the window of the normalised vector: accelerometer â = a/|a| per
-/// sample; magnetometer the field's std divided by the mean |B|. σ is floored at the register
-/// rounding noise LSB/√12 (normalised), so quantised data that happens to be constant over the
-/// window does not give an infinite weight.
+/// q-method weights a_i = 1/σ_i² (paper eq. (3); docs/estimators.md, "q-method"). σ_i is the
+/// largest per-axis standard deviation over the window of the normalised vector: accelerometer â =
+/// a/|a| per sample; magnetometer the field's std divided by the mean |B|. σ is floored at the
+/// register rounding noise LSB/√12 (normalised), so quantised data that happens to be constant over
+/// the window does not give an infinite weight.
 struct QMethodWeights {
   double acc = 0.0;  // a_acc = 1/σ_acc²
   double mag = 0.0;  // a_mag = 1/σ_mag² (0 when the recording has no magnetometer)

@@ -15,7 +15,7 @@ namespace imurig::est {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr int kArcSectors = 12;     // 30° sectors (reference: "occupied 30° sectors of 12")
+constexpr int kArcSectors = 12;     // 30° sectors (docs/calibration.md, "Quality gates")
 constexpr int kSphereBands = 6;     // equal-area bands: equal steps in u_z (Archimedes)
 constexpr int kSphereSectors = 12;  // 30° in longitude: 72 cells of equal area
 

@@ -26,7 +26,7 @@ bool positive_finite(double v) {
 // Shortest rotation q with R(q) u = v for unit u, v: q ∝ [1 + u·v, u × v] (half-angle form,
 // continuous up to the antiparallel case). For u ≈ −v any axis ⊥ u is optimal: the rotation by π
 // about it gives 2 q_w q_v = 0, i.e. no correction, which is the honest answer at that singular
-// point (design.md §4: only noise lets the filter escape it).
+// point (only noise lets the filter escape it; docs/estimators.md, "Initialisation").
 Quat shortest_rotation(const Vec3& u, const Vec3& v) {
   const Eigen::Vector4d q(1.0 + u.dot(v), u.cross(v).x(), u.cross(v).y(), u.cross(v).z());
   const double n = q.norm();
@@ -83,7 +83,8 @@ MahonyFilter::MahonyFilter(MahonyVariant variant, const MahonyParams& params)
     : variant_(variant), params_(params) {
   params_.validate();
   r_mag_ = params_.b0_world_uT.normalized();
-  // Weights a_i = 1/σ_i² of the NORMALISED vectors (design.md §1): σ/g and σ/‖B0‖.
+  // Weights a_i = 1/σ_i² of the NORMALISED vectors (docs/estimators.md, "q-method"): σ/g and
+  // σ/‖B0‖.
   const double s_acc = params_.acc_sigma_mps2 / kGravity;
   const double s_mag = params_.mag_sigma_uT / params_.b0_world_uT.norm();
   w_acc_ = 1.0 / (s_acc * s_acc);

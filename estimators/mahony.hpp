@@ -5,13 +5,13 @@
 //   PCF (passive): q̂̇ = ½ q̂ ⊗ p{ω_m − b̂ + 2k_p q̃_w q̃_v},          b̂̇ = −2k_I q̃_w q̃_v
 //   q̃ = q̂⁻¹ ⊗ q_m,  q_m from two_vector_attitude(accelerometer, magnetometer).
 //
-// Two corrections of the paper's text (design.md §4): the paper prints R̂ in the DCF, but
-// Mahony's direct filter, Ṙ̂ = (R_y Ω_y + k_P R̂ ω)_× R̂ (Mahony 2008, direct complementary
-// filter), rotates the measured rate by the MEASURED attitude R_y; written in the body frame of q̂
-// that is R(q̃) = R̂ᵀ R_y. This is why the DCF breaks at high rates: the error μ of q_m enters the
-// DCF's error dynamics as the extra forcing μ × ω (|ω|·ε: 12° at 270 °/s is ≈ 57 °/s), so q_m's
-// tilt noise reaches the estimate amplified by √(1 + (|ω|/k_p)²) (derivation in test_mahony.cpp).
-// The PCF's printed factor "1/1" is a typo for ½.
+// Two corrections of the paper's text (docs/estimators.md, "DCF" and "PCF"): the paper prints R̂ in
+// the DCF, but Mahony's direct filter, Ṙ̂ = (R_y Ω_y + k_P R̂ ω)_× R̂ (Mahony 2008, direct
+// complementary filter), rotates the measured rate by the MEASURED attitude R_y; written in the
+// body frame of q̂ that is R(q̃) = R̂ᵀ R_y. This is why the DCF breaks at high rates: the error μ
+// of q_m enters the DCF's error dynamics as the extra forcing μ × ω (|ω|·ε: 12° at 270 °/s is ≈
+// 57 °/s), so q_m's tilt noise reaches the estimate amplified by √(1 + (|ω|/k_p)²) (derivation in
+// test_mahony.cpp). The PCF's printed factor "1/1" is a typo for ½.
 //
 // Sample timing: update_acc stores the latest accelerometer sample; update_mag computes q_m and
 // q̃ and HOLDS the correction (ω_c = 2k_p q̃_w q̃_v, the bias rate −2k_I q̃_w q̃_v and, for the

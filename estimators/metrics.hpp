@@ -1,4 +1,4 @@
-// Error metrics of one estimator run against the truth (design.md §4 "Metrics"): the paper's
+// Error metrics of one estimator run against the truth (docs/estimators.md, "Metrics"): the paper's
 // per-component RMSEs (Table 5), the total attitude error and its heading/inclination split over
 // three windows, yaw/pitch error series, settling time after the motion, and the container-frame
 // acceleration of the paper's Fig. 7. Angles are reported in degrees (this is an edge of the
@@ -28,8 +28,8 @@ struct TruthSample {
 
 struct MetricsOptions {
   /// Start of the late window "t > 60 s", measured from the first truth sample's time. Reported
-  /// because q0 = identity is 180° from a chip-up truth (design.md §4): the first minute shows
-  /// how the filter escapes, the late window how it tracks.
+  /// because q0 = identity is 180° from a chip-up truth (docs/estimators.md, "Initialisation"): the
+  /// first minute shows how the filter escapes, the late window how it tracks.
   double late_window_start_s = 60.0;
   /// Total error below which the attitude counts as settled (settling time).
   double settling_threshold_deg = 1.0;

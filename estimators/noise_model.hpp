@@ -73,9 +73,9 @@ struct NoiseModel {
 /// The terms of one axis from its identification (status, value, interval and window).
 AxisNoise axis_noise(const NoiseIdentification& identification);
 
-/// The `paper` profile's noise (sensor_noise.hpp, design.md's reading of the paper's Tables
-/// 2–3): gyro N, K and accelerometer N; every other term zero. Status kGiven. The values are the
-/// sensor's densities WITHOUT register rounding (the simulator adds it).
+/// The `paper` profile's noise (sensor_noise.hpp; the reading of the paper's Tables 2–3 in
+/// docs/conventions.md): gyro N, K and accelerometer N; every other term zero. Status kGiven. The
+/// values are the sensor's densities WITHOUT register rounding (the simulator adds it).
 NoiseModel paper_noise_model();
 
 /// The filters' share of a model, at the model's update rate Δt = 1/update_rate_hz.

@@ -11,10 +11,11 @@ target_include_directories(imurig_firmware_protocol PUBLIC $<BUILD_INTERFACE:${P
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/imurig>)
 target_link_libraries(imurig_firmware_protocol PRIVATE $<BUILD_INTERFACE:imurig_warnings>)
 
-# The Cortex-M3 compile check (issue 4): compiles this library freestanding with
-# arm-none-eabi-g++ (-mcpu=cortex-m3 -mthumb -fno-exceptions -fno-rtti -Os) and reports its code
-# and static RAM size. Not part of `all`: run `cmake --build <dir> --target check_cortex_m3`
-# (scripts/test.sh runs the script directly, so CI needs no configured build for it).
+# The Cortex-M3 compile check (docs/module-hardware.md, "Compiling for the Cortex-M3"): compiles
+# this library freestanding with arm-none-eabi-g++ (-mcpu=cortex-m3 -mthumb -fno-exceptions
+# -fno-rtti -Os) and reports its code and static RAM size. Not part of `all`: run `cmake --build
+# <dir> --target check_cortex_m3` (scripts/test.sh runs the script directly, so CI needs no
+# configured build for it).
 find_program(IMURIG_ARM_CXX arm-none-eabi-g++)
 if(IMURIG_ARM_CXX)
   add_custom_target(check_cortex_m3

@@ -1,7 +1,8 @@
 // Little-endian field-by-field serialisation over fixed buffers, shared by the frame, message and
-// recording codecs. Never casts a byte buffer to a struct (unaligned access faults on Cortex-M3;
-// module-hardware.md) and never throws: an overrun sets a sticky error flag and further writes
-// are dropped / further reads return zero, so a codec checks ok() once at the end.
+// recording codecs. Never casts a byte buffer to a struct (the layout differs between host and
+// target, and unaligned access faults on the Cortex-M3: docs/module-hardware.md,
+// "Compiling for the Cortex-M3") and never throws: an overrun sets a sticky error flag and further
+// writes are dropped / further reads return zero, so a codec checks ok() once at the end.
 // Freestanding: no exceptions, no RTTI, no heap.
 #pragma once
 

@@ -1,6 +1,7 @@
 // Consistent Overhead Byte Stuffing (Cheshire & Baker 1999): removes every 0x00 from a frame so
 // 0x00 can delimit frames on the wire. Overhead ≤ 1 byte per 254 (+1), whatever the data; a
-// receiver resynchronises at the next 0x00 after garbage (download-protocols.md).
+// receiver resynchronises at the next 0x00 after garbage, e.g. the noise a board sends while it
+// resets (PROTOCOL.md §2.3).
 //
 // Encoding used here (PROTOCOL.md §2.2): the data is cut at every 0x00 and after every run of 254
 // non-zero bytes; each block is sent as code = 1 + (its non-zero byte count) followed by those

@@ -1,5 +1,5 @@
 // CRC-32 (IEEE 802.3, reflected polynomial 0xEDB88320, init 0xFFFFFFFF, final complement): the
-// zlib/PNG CRC, so Python's zlib.crc32 checks frames and files too (download-protocols.md).
+// zlib/PNG CRC, so Python's zlib.crc32 checks frames and files too (PROTOCOL.md, conventions).
 // Check value: crc32("123456789") == 0xCBF43926. Freestanding; the 1 KiB table lives in flash.
 #pragma once
 

@@ -1,9 +1,9 @@
 // Streaming frame decoder (PROTOCOL.md §2.3): bytes arrive one by one or in any split; COBS is
 // undone on the fly into a caller-sized buffer, and every frame ends at a 0x00 delimiter. Garbage
 // costs at most the frame it touches: after any error the decoder drops bytes up to the next 0x00
-// and starts afresh. Errors are returned as values, never thrown. No global state: one host
-// process runs as many decoders as it has links (download-protocols.md, "MIN: what to avoid").
-// Freestanding.
+// and starts afresh. Errors are returned as values, never thrown. No global state (no link-time
+// hooks, no buffers at file scope): one host process runs as many decoders as it has links, e.g. a
+// real and a simulated device side by side. Freestanding.
 #pragma once
 
 #include <array>

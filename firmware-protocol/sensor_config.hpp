@@ -1,9 +1,9 @@
 // The BNO055 configuration the module applies and records (PROTOCOL.md §3.3): register codes of
 // every range, bandwidth and output rate, plus the firmware's read periods. The magnetometer has
 // two rates that must not be confused: the chip's output rate (25 Hz in the paper's Table 1) and
-// the firmware's read rate (40 Hz), so a read may return a repeated sample (design.md §5).
-// One struct serves the configure/read-config messages and the recording file header.
-// Freestanding.
+// the firmware's read rate (40 Hz), so a read may return a repeated sample
+// (docs/module-hardware.md, "Rates"). One struct serves the configure/read-config messages and the
+// recording file header. Freestanding.
 #pragma once
 
 #include <cstddef>

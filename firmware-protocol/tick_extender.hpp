@@ -1,6 +1,6 @@
-// Extends the module's 32-bit µs ticks (wrap every 2^32 µs = 71.6 min) to 64 bit, once, at
-// decode (design.md §2 "Time"). Each tick is placed nearest to the previous one, so records may
-// be up to 2^31 µs (35.8 min) apart or slightly out of order. Freestanding.
+// Extends the module's 32-bit µs ticks (wrap every 2^32 µs = 71.6 min) to 64 bit, once, at decode
+// (docs/conventions.md, "Units and time"). Each tick is placed nearest to the previous one, so
+// records may be up to 2^31 µs (35.8 min) apart or slightly out of order. Freestanding.
 #pragma once
 
 #include <cstdint>

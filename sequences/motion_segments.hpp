@@ -1,8 +1,8 @@
 // A run's phases as motion segments in SI: what the turntable (or the simulated one) executes.
-// The kinds map 1:1 onto rig/sim's ProfilePhase kinds (kRest, kRevolutions, kDuration) with
-// the same semantics: every rotating segment starts and ends at rest, a kDuration segment's
-// duration includes its ramps, a kRevolutions segment turns exactly N·2π (design.md §3: a
-// relative move, so it ends at an exact angle). Degrees become radians here, once.
+// The kinds map 1:1 onto rig/sim's ProfilePhase kinds (kRest, kRevolutions, kDuration) with the
+// same semantics: every rotating segment starts and ends at rest, a kDuration segment's duration
+// includes its ramps, a kRevolutions segment turns exactly N·2π (a relative move, so it ends at an
+// exact angle: docs/campaign.md, "Truth on the rig"). Degrees become radians here, once.
 #pragma once
 
 #include <cstddef>

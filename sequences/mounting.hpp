@@ -1,6 +1,6 @@
-// How the module sits on the turntable: distance of the sensor from the axis and the rotation
-// of the sensor frame in the table frame (design.md §5; the simulator's WorldConfig holds the
-// same as radius_m and q_table_sensor, rig/sim/turntable_world.hpp).
+// How the module sits on the turntable: distance of the sensor from the axis and the rotation of
+// the sensor frame in the table frame (docs/simulation.md, "The world"; the simulator's WorldConfig
+// holds the same as radius_m and q_table_sensor, rig/sim/turntable_world.hpp).
 #pragma once
 
 #include <optional>

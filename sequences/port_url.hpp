@@ -1,4 +1,5 @@
-// Connection strings for the rig's devices (design.md §3): which byte stream reaches a device.
+// Connection strings for the rig's devices (docs/transport.md, "Connection strings"): which byte
+// stream reaches a device.
 //   serial:///dev/ttyACM0?baud=115200   a serial port or pty by path (baud defaults to 115200)
 //   sim:  or  sim:NAME                  the in-process simulator
 //   usb:2341:003e  [?serial=ABC123]     discover the port by USB VID:PID (hex), optionally by

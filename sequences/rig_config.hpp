@@ -15,8 +15,8 @@
 
 namespace imurig::seq {
 
-/// A typical Zaber rotary stage: 1 536 000 microsteps per turn (shared/reference/zaber-ascii.md).
-/// Check the stage's data sheet: a wrong value scales every angle and rate.
+/// A typical Zaber rotary stage: 1 536 000 microsteps per turn (docs/turntable.md, "Units"). Check
+/// the stage's data sheet: a wrong value scales every angle and rate.
 inline constexpr double kDefaultDegreesPerMicrostep = 0.000234375;
 
 struct TurntableConfig {

@@ -44,8 +44,9 @@ Mounting effective_mounting(const RigSettings& rig, const Mounting& fallback = {
 enum class FailureAction { kRetry, kSkip, kStop };
 std::string_view to_string(FailureAction action);
 
-/// What the engine does when a run fails (issue 7 item 3): retry it a bounded number of times,
-/// skip it, or stop the campaign. A campaign never loops on a run that keeps failing.
+/// What the engine does when a run fails (docs/campaign.md, "Failures, interruptions, resume"):
+/// retry it a bounded number of times, skip it, or stop the campaign. A campaign never loops on a
+/// run that keeps failing.
 struct FailurePolicy {
   FailureAction action = FailureAction::kRetry;
   int retries = 2;                                      // kRetry: attempts after the first, 0…100

@@ -37,8 +37,9 @@ struct SampleCounts {
   friend bool operator==(const SampleCounts&, const SampleCounts&) = default;
 };
 
-/// The magnetometer's recorded rate: only changed samples are recorded (design.md §5), so it is
-/// the slower of the chip's output rate and the firmware's read rate (25 Hz for Table 1).
+/// The magnetometer's recorded rate: only changed samples are recorded (docs/module-hardware.md,
+/// "Rates"), so it is the slower of the chip's output rate and the firmware's read rate (25 Hz for
+/// Table 1).
 double recorded_mag_rate_hz(const SensorConfig& sensor);
 
 /// Samples each sensor records in `record_s`: ⌊record_s · rate⌋, zero for a sensor the mode

@@ -1,7 +1,7 @@
-// BNO055 access for the module: configuration as a non-blocking step machine for the main
-// context (one register transfer per step, waits as deadlines instead of delays, so commands are
-// still answered while the chip boots or switches mode), and the burst reads of the sampling
-// context. Register sequence (datasheet rev 1.4 §3.3, §4.3; module-hardware.md):
+// BNO055 access for the module: configuration as a non-blocking step machine for the main context
+// (one register transfer per step, waits as deadlines instead of delays, so commands are still
+// answered while the chip boots or switches mode), and the burst reads of the sampling context.
+// Register sequence (datasheet rev 1.4 §3.3, §4.3; docs/module-hardware.md, "BNO055"):
 //   [probe: read ids 0x00–0x06 until CHIP_ID = 0xA0, retrying through the 650 ms power-on reset]
 //   PAGE_ID 0 → OPR_MODE CONFIG, wait 19 ms → PWR_MODE normal → PAGE_ID 1 → ACC_Config,
 //   MAG_Config, GYR_Config_0 (one 3-byte write) → read back and compare → PAGE_ID 0 → UNIT_SEL →

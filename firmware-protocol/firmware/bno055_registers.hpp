@@ -1,6 +1,6 @@
 // BNO055 registers and timings the firmware needs beyond firmware-protocol/bno055.hpp (datasheet
-// rev 1.4 §3.3, §4.3; module-hardware.md). Kept in their own namespace so they never clash with
-// later additions to bno055.hpp. Freestanding.
+// rev 1.4 §3.3, §4.3; docs/module-hardware.md, "BNO055"). Kept in their own namespace so they never
+// clash with later additions to bno055.hpp. Freestanding.
 #pragma once
 
 #include <cstdint>

@@ -1,6 +1,6 @@
-// The IMU module's firmware core (issue 4, item 4): the state machine of the Arduino Due +
-// BNO055 + SD module behind the hardware interface of hal.hpp. The same source runs on the Due
-// (firmware-protocol/arduino/) and in the simulated module (rig/sim/module/).
+// The IMU module's firmware core: the state machine of the Arduino Due + BNO055 + SD module behind
+// the hardware interface of hal.hpp. The same source runs on the Due (firmware-protocol/arduino/)
+// and in the simulated module (rig/sim/module/).
 //
 // Two contexts (docs/firmware.md has the scheduling argument with numbers):
 //  - on_sample_timer(): the sampling context, the board's timer interrupt at every sample

@@ -3,7 +3,7 @@
 //   gyro + accelerometer every imu_period (10 ms): one 18-byte burst acc ‖ mag ‖ gyr,
 //   magnetometer every mag_period (25 ms = 40 Hz): from the burst when an IMU slot is due too,
 //     else a 6-byte read; recorded only when the counts changed (the chip's 25 Hz output rate
-//     is slower than the read rate), stamped at the read tick (design.md §5),
+//     is slower than the read rate), stamped at the read tick (docs/module-hardware.md, "Rates"),
 //   temperature every temp_period (1 s).
 // A record's tick is the clock read right before its transfer. A sampler that comes more than a
 // period late takes the newest slot and reports the skipped ones (event record + Trace).

@@ -1,5 +1,5 @@
-// The analysis pipeline of a stored run (issue 6, item 4): decode → calibrate (gyro bias, magnet-
-// ometer hard iron) → truth → every estimator in both init modes → all metrics; static runs →
+// The analysis pipeline of a stored run: decode → calibrate (gyro bias, magnetometer hard iron;
+// docs/calibration.md) → truth → every estimator in both init modes → all metrics; static runs →
 // Allan analysis and noise models. This header holds the pure part: a decoded recording and its
 // truth in, calibrations, one analysis per estimator × init mode (metrics, diagnostics, params in
 // effect) and the wall time per stage out. rig/analysis/stored_run.hpp runs it on a db::Store.
@@ -13,8 +13,8 @@
 //    paper's Fig. 4), removed before the estimators run;
 //  - reference field b0: given in the options, else the truth's (its summary's "b0_world_uT": the
 //    truth is expressed in that frame), else from the rest phase, B0 = [|B_h|, 0, B_v] in
-//    magnetic-north NED (design.md §3 "Magnetic reference on recorded data"); which one is
-//    recorded in the analysis options;
+//    magnetic-north NED (docs/conventions.md, "Measurements"); which one is recorded in the
+//    analysis options;
 //  - metrics against the truth, one truth sample per gyro sample at the same time stamps.
 //
 // Deterministic: estimators run on worker threads, each on its own copy-free input and into its

@@ -20,8 +20,8 @@ namespace imurig::analysis {
 /// Where the estimators' reference field comes from.
 enum class ReferenceField {
   kKnownEarthField,  // the simulated world's B0, as a user would give a known field
-  kSensorAtRest,     // the field this sensor measures at rest, in world axes (design §3): what a
-                     // bench gets when the magnetometer's z offset is not calibrated
+  kSensorAtRest,     // the field this sensor measures at rest, in world axes: what a bench gets
+                     // when the magnetometer's z offset is not calibrated (docs/calibration.md)
   kByProfile,        // paper: known Earth field; realistic: sensor at rest
 };
 

@@ -1,5 +1,5 @@
 // The table's angle as the commanded profile predicts it, with the timing of each move fitted to
-// the position read-backs (design.md §3, "Truth on hardware"): between read-backs the truth is
+// the position read-backs (docs/campaign.md, "Truth on the rig"): between read-backs the truth is
 // this profile, not a straight line, because a read-back every 20 ms at 270 °/s is 5.4° apart.
 //
 // A move starts from rest and follows the stage's trapezoid: ramp at the acceleration in effect,

@@ -1,5 +1,5 @@
-// The truth of a run on the rig, reconstructed exactly as design.md §3 ("Truth on hardware")
-// prescribes, from what the host logged (rig/campaign/run_capture.hpp) and the recording itself:
+// The truth of a run on the rig, reconstructed as docs/campaign.md ("Truth on the rig") describes,
+// from what the host logged (rig/campaign/run_capture.hpp) and the recording itself:
 //
 //  1. Clock: host instants map to module ticks through the offset and rate fitted from the
 //     time-sync exchanges before, during and after the record.
@@ -36,7 +36,7 @@ namespace imurig::analysis {
 struct TruthOptions {
   std::optional<Vec3> b0_world_uT;        // the reference field in NED; unset: from the rest phase
   Vec3 mag_hard_iron_uT = Vec3::Zero();   // subtracted from the magnetometer before the heading
-  double deviation_threshold_deg = 0.05;  // design.md §3
+  double deviation_threshold_deg = 0.05;  // docs/campaign.md, "Truth on the rig"
   bool refine_with_gyro = true;
   double max_gyro_shift_s = 0.05;  // a larger shift is not applied: flagged instead
   double rest_margin_s = 0.5;      // samples this close to a move do not count as rest

@@ -1,15 +1,16 @@
-// The campaign engine (issue 7): runs a sequence on a rig run by run — check the devices, record
-// (rig/campaign/run_recorder.hpp: configure, sync, phases with read-backs, download), store the
-// recording with the host log, reconstruct the truth, analyse with every estimator — and follows
-// the campaign's failure policy. Every stage is one store transaction (db/store.hpp), so a kill
-// at any instant leaves a database whose run statuses are true, and resume() continues at the
+// The campaign engine (docs/campaign.md): runs a sequence on a rig run by run — check the devices,
+// record (rig/campaign/run_recorder.hpp: configure, sync, phases with read-backs, download), store
+// the recording with the host log, reconstruct the truth, analyse with every estimator — and
+// follows the campaign's failure policy. Every stage is one store transaction (db/store.hpp), so a
+// kill at any instant leaves a database whose run statuses are true, and resume() continues at the
 // first run that is not complete.
 //
-// Interruptions (shared/reference/campaign-engines.md): an interrupt request (Ctrl+C once) stops
-// the table with a ramp, closes and downloads the recording, marks the run interrupted and pauses
-// the campaign (the run is redone on resume); an emergency stop (twice) stops the table at once;
-// `stop` ends the campaign after the current run, `abort` interrupts it now and ends it. The table
-// is stopped and the recording closed on every exit path.
+// Interruptions (docs/campaign.md, "Failures, interruptions, resume"; modelled on Bluesky's run
+// engine): an interrupt request (Ctrl+C once) stops the table with a ramp, closes and downloads the
+// recording, marks the run interrupted and pauses the campaign (the run is redone on resume); an
+// emergency stop (twice) stops the table at once; `stop` ends the campaign after the current run,
+// `abort` interrupts it now and ends it. The table is stopped and the recording closed on every
+// exit path.
 #pragma once
 
 #include <atomic>

@@ -1,6 +1,6 @@
-// Typed records the campaign engine emits (issue 7, item 1), in the spirit of Bluesky's documents
-// and OpenHTF's phase records (shared/reference/campaign-engines.md): every subscriber — the
-// console progress display, the JSON-lines log, the store's event table — sees the same stream.
+// Typed records the campaign engine emits (docs/campaign.md, "Records"), in the spirit of Bluesky's
+// documents and OpenHTF's test records: every subscriber — the console progress display, the
+// JSON-lines log, the store's event table — sees the same stream.
 #pragma once
 
 #include <cstdint>

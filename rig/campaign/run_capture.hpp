@@ -1,7 +1,7 @@
-// Everything one run on the rig produced (design.md §3, "Truth on hardware"): the exact recording
-// bytes, and beside them what the truth is reconstructed from: the stage's position read-backs
-// stamped on the host clock, the motion commands as the host expected them to run, and the
-// time-sync exchanges that map the host clock onto the module's ticks.
+// Everything one run on the rig produced (docs/campaign.md, "Truth on the rig"): the exact
+// recording bytes, and beside them what the truth is reconstructed from: the stage's position
+// read-backs stamped on the host clock, the motion commands as the host expected them to run, and
+// the time-sync exchanges that map the host clock onto the module's ticks.
 #pragma once
 
 #include <cstddef>

@@ -1,7 +1,7 @@
-// Records one run on a rig (turntable + module), design.md §3: configure the sensor, set the
-// table's acceleration, sync the clocks, start the recording, execute the phases while logging
-// position read-backs, sync again, download and verify. The campaign engine drives it run by run;
-// tests drive it against the simulated stage and module on virtual time.
+// Records one run on a rig (turntable + module; docs/campaign.md, "One run"): configure the sensor,
+// set the table's acceleration, sync the clocks, start the recording, execute the phases while
+// logging position read-backs, sync again, download and verify. The campaign engine drives it run
+// by run; tests drive it against the simulated stage and module on virtual time.
 //
 // A phase given in revolutions is a relative move (it ends at an exact angle whatever the host's
 // latency); a phase given as a duration is `move vel` then `stop`, the stop sent when the ramp

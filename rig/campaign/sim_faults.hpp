@@ -1,6 +1,6 @@
-// Faults injected into a simulated campaign (`rig run --sim --faults …`, issue 7's fault tests):
-// each fires once, on the first attempt of the run it names, through the simulators — so the
-// real drivers, the recorder and the engine's policy meet them exactly as on the bench.
+// Faults injected into a simulated campaign (`rig run --sim --faults …`, for the engine's fault
+// tests): each fires once, on the first attempt of the run it names, through the simulators — so
+// the real drivers, the recorder and the engine's policy meet them exactly as on the bench.
 //
 //   stall:N         the stage stalls 5 s into the first rotation of run N (Zaber FS)
 //   link-loss:N     the module's link goes silent for 2 s during run N's download

@@ -59,7 +59,8 @@ EngineConfig SimSession::engine_config() const {
   EngineConfig c;
   c.rig_kind = db::RigKind::kSimulation;
   c.seed = config_.seed;
-  // In simulation the field is known, as a user would give a known field (design.md §3).
+  // In simulation the field is known, as a user would give a known field (docs/conventions.md,
+  // "Measurements").
   c.truth.truth.b0_world_uT = rig_->config().sim.world.b0_world_uT;
   c.rig_config = {{"simulation",
                    {{"profile", sim::to_string(config_.profile)},

@@ -1,6 +1,6 @@
-// `rig run`, `rig resume`, `rig status`: campaigns on the rig (issue 7). A rig is hardware named
-// by a rig configuration (rig.toml: the turntable's and module's ports, the stage's degrees per
-// microstep, the mounting) or the simulated rig (`--sim`: simulated stage and module behind the
+// `rig run`, `rig resume`, `rig status`: campaigns on the rig (docs/campaign.md). A rig is hardware
+// named by a rig configuration (rig.toml: the turntable's and module's ports, the stage's degrees
+// per microstep, the mounting) or the simulated rig (`--sim`: simulated stage and module behind the
 // real drivers, on virtual time unless --time-scale asks for scaled wall time; `--sim --module
 // qemu`: the simulated stage with the module firmware on QEMU's emulated Cortex-M3, on wall time).
 //

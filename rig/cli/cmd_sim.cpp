@@ -1,5 +1,6 @@
 // `rig sim`: a simulated rig in its own process, on pseudo-terminals, on scaled wall time
-// (issue 5, item 3; design.md §3, "Time in simulation"). It prints one line per device,
+// (docs/turntable.md, "`rig sim`"; docs/transport.md, "Time: one clock, two modes"). It prints one
+// line per device,
 //
 //   turntable serial:///dev/pts/7?baud=115200
 //   module serial:///dev/pts/8?baud=115200

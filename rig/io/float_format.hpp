@@ -1,5 +1,5 @@
-// Shortest round-trip text for doubles (design.md §7: golden files and CSV output are written in
-// the shortest form that parses back to the same bits), via std::to_chars.
+// Shortest round-trip text for doubles: golden files and CSV output are written in the shortest
+// form that parses back to the same bits (docs/development.md, "Test policy"), via std::to_chars.
 #pragma once
 
 #include <string>

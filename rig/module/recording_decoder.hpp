@@ -4,8 +4,9 @@
 // (fw::rec::RecordingReader), so host, simulator, fuzzer and firmware share one parser.
 //
 // Timestamps are int64 ns on the module clock: the 32-bit µs ticks extended to 64 bit from the
-// header's start time (design.md §2), × 1000. SI conversion uses the header's configuration
-// (fw::si_scale: UNIT_SEL, bno055.hpp LSB scaling), so it matches rig/sim bit for bit.
+// header's start time (docs/conventions.md, "Units and time"), × 1000. SI conversion uses the
+// header's configuration (fw::si_scale: UNIT_SEL, bno055.hpp LSB scaling), so it matches rig/sim
+// bit for bit.
 // Corrupt or truncated files are not exceptions: decode_recording returns what decoded and the
 // report says what did not (the fuzz target relies on this).
 #pragma once

@@ -1,7 +1,8 @@
 // Register-level model of the Bosch BNO055 in AMG mode as the module firmware reads it
-// (design §5; datasheet rev 1.4; module-hardware.md). Output is what the firmware writes to SD:
-// int16 register counts stamped with int64 ns module ticks. Temperature drift is not modelled,
-// nor the gyro/accelerometer low-pass bandwidth (230/250 Hz, far above the table's motion).
+// (docs/simulation.md, "The sensor model"; datasheet rev 1.4; docs/module-hardware.md, "BNO055").
+// Output is what the firmware writes to SD: int16 register counts stamped with int64 ns module
+// ticks. Temperature drift is not modelled, nor the gyro/accelerometer low-pass bandwidth
+// (230/250 Hz, far above the table's motion).
 //
 // Measurement of a gyro/accelerometer triad, per sample k (Δt = IMU period on the module clock):
 //   y[k] = (I + S + M) x_true + b_on + b_rw[k] + b_gm[k] + n[k],

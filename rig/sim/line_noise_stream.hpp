@@ -1,7 +1,8 @@
-// Line noise on a byte stream that the simulator does not own: a pty master, for `rig sim`
-// (issue 5: garbled or dropped bytes). In-process, MemoryPipe's LineFaults do the same job; this
-// wrapper gives a simulator on a pseudo-terminal the same faults, seeded, so a separate process
-// reached over a real serial path sees the same kind of noisy line as a bench cable.
+// Line noise on a byte stream that the simulator does not own: a pty master, for `rig sim` (garbled
+// or dropped bytes on a separate process's serial lines). In-process, MemoryPipe's LineFaults do
+// the same job; this wrapper gives a simulator on a pseudo-terminal the same faults, seeded, so a
+// separate process reached over a real serial path sees the same kind of noisy line as a bench
+// cable.
 //
 // Faults apply per byte: in what the simulator writes (device → host) and in what it reads
 // (host → device). A corrupted byte is XORed with a non-zero pattern; a dropped byte vanishes.

@@ -1,7 +1,8 @@
-// The whole simulated rig in one process (design.md §3, "Time in simulation"): the simulated
-// Zaber stage and the simulated module on in-process serial lines, and the real drivers on the
-// host ends, all on one EventLoop. The module senses the stage's own trajectory, so the recording
-// shows exactly what the driver made the table do: one clock, one world.
+// The whole simulated rig in one process (docs/architecture.md,
+// "One clock, one event loop, one thread"): the simulated Zaber stage and the simulated module on
+// in-process serial lines, and the real drivers on the host ends, all on one EventLoop. The module
+// senses the stage's own trajectory, so the recording shows exactly what the driver made the table
+// do: one clock, one world.
 //
 // On virtual time a 600 s run simulates in well under a second; the same rig also runs on scaled
 // wall time. Everything random is seeded from SimRigConfig::seed (derived streams per part).

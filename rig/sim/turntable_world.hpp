@@ -1,6 +1,6 @@
 // Rigid-body truth of a sensor on a turntable: attitude, body rate and angular acceleration,
-// specific force (centripetal and tangential acceleration are real), magnetic field in the
-// sensor frame, all analytic at any world time t (design §5).
+// specific force (centripetal and tangential acceleration are real), magnetic field in the sensor
+// frame, all analytic at any world time t (docs/simulation.md, "The world").
 //
 // Frames. World W: NED, g_W = [0, 0, +g]. Table T: origin on the axis, z_T along the axis (down,
 // up to the optional tilt q_world_table), turned by the table angle θ about z_T. The sensor sits

@@ -21,7 +21,7 @@ namespace {
 
 namespace zc = rig::zaber;
 
-// Wire units (shared/reference/zaber-ascii.md, "Units").
+// Wire units (docs/turntable.md, "Units").
 constexpr double kVelocityPerMicrostepPerS = 1.6384;
 constexpr double kAccelPerMicrostepPerS2 = 1.6384 / 10000.0;
 constexpr std::int64_t kInt32Max = std::numeric_limits<std::int32_t>::max();

@@ -1,6 +1,6 @@
 // A simulated Zaber rotary stage: the device side of the Zaber ASCII grammar over a ByteStream
-// (shared/reference/zaber-ascii.md, "What the simulated device must do"), so the real driver is
-// tested exactly as it runs in the lab (design.md §3, "Devices").
+// (docs/turntable.md, "The simulated stage"), so the real driver is tested exactly as it runs in
+// the lab (docs/architecture.md, "Devices").
 //
 // Model. One axis; integer microstep counter; trapezoidal velocity profiles under the `accel`
 // setting, positioned moves at the `maxspeed` setting, `move vel` ramps to its rate and holds it,
@@ -48,7 +48,7 @@ struct ZaberFaultConfig {
 };
 
 // Data units as on the wire: velocity V = microsteps/s × 1.6384, acceleration
-// A = microsteps/s² × 1.6384 / 10000 (the reference's "Units").
+// A = microsteps/s² × 1.6384 / 10000 (docs/turntable.md, "Units").
 struct ZaberStageConfig {
   int device_address = 1;
   double degrees_per_microstep = 0.000234375;  // X-RSW60-class rotary stage

@@ -1,5 +1,6 @@
 // A bidirectional byte stream: a serial port, a pty, or one end of an in-process pipe to a
-// simulator (design.md §3: simulators are reached through the same byte stream as hardware).
+// simulator (simulators are reached through the same byte stream as hardware: docs/architecture.md,
+// "Devices").
 //
 // Asynchronous operations complete on the EventLoop that created the stream. At most one read and
 // one write may be outstanding at a time; buffers must stay valid until the handler runs. Failures

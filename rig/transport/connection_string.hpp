@@ -1,5 +1,5 @@
-// Connection strings: which byte stream a device driver talks through (design.md §3; the grammar
-// is in docs/transport.md, "Connection strings").
+// Connection strings: which byte stream a device driver talks through (the grammar is in
+// docs/transport.md, "Connection strings").
 //
 //   serial:///dev/ttyACM0?baud=115200&data=8&parity=none&stop=1&flow=none&dtr=1
 //   /dev/ttyUSB0                      shorthand for serial:///dev/ttyUSB0 (same query keys)

@@ -1,4 +1,5 @@
-// The rig's one event loop: an io_context on RigClock (design.md §3).
+// The rig's one event loop: an io_context on RigClock (docs/architecture.md,
+// "One clock, one event loop, one thread").
 //
 // Drivers offer blocking calls for the engine (identify(), move_relative(), download()) that run
 // the loop until their answer arrives or their timeout passes: run_until(). Simulators are pure

@@ -1,6 +1,6 @@
-// What a serial port is, from its USB identity: the rig's own devices (the Arduino Due's two
-// ports, a Zaber controller) and the common USB-serial bridges (docs/transport.md, "Known
-// devices"; module-hardware.md, "Arduino Due serial ports").
+// What a serial port is, from its USB identity: the rig's own devices (the Arduino Due's two ports,
+// a Zaber controller) and the common USB-serial bridges (docs/transport.md, "Known devices";
+// docs/module-hardware.md, "The two USB serial ports").
 //
 // classify() is a pure function of the port's description, so it is tested on synthetic ports;
 // port_discovery.hpp fills PortInfo from libserialport.

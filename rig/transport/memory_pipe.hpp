@@ -1,6 +1,6 @@
 // An in-process, full-duplex byte pipe between the rig's driver and a simulated device, on the
-// EventLoop's clock (design.md §3): the test runs the real driver code through the same ByteStream
-// interface as hardware.
+// EventLoop's clock (docs/architecture.md, "Devices"): the test runs the real driver code through
+// the same ByteStream interface as hardware.
 //
 // Each direction models a serial line: optional pacing at a baud rate (10 bits per byte, 8N1; a
 // write completes when its last byte has left, and arrives whole at that instant), seeded byte

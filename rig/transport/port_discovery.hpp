@@ -1,5 +1,7 @@
-// Serial port discovery with libserialport (design.md §3: libserialport finds ports, Asio does all
-// I/O by path). Used by `rig ports` and by `usb:VID:PID` connection strings.
+// Serial port discovery with libserialport, which only finds ports: Asio does all I/O by path,
+// because libserialport cannot open ptys and leaves VMIN = 0 on what it opens
+// (docs/module-hardware.md, "The host's serial stack"). Used by `rig ports` and by `usb:VID:PID`
+// connection strings.
 //
 // libserialport lists the ports the kernel exposes with a sysfs device (USB ACM/serial, on-board
 // UARTs, Bluetooth RFCOMM); pseudo-terminals never appear here, open them by path.

@@ -1,5 +1,5 @@
-// The one clock of the rig (design.md §3, "Time in simulation"). Every timeout, period and phase
-// duration in rig/ is measured on RigClock, through rig::Timer.
+// The one clock of the rig (docs/transport.md, "Time: one clock, two modes"). Every timeout, period
+// and phase duration in rig/ is measured on RigClock, through rig::Timer.
 //
 // Two modes, chosen once per process before any EventLoop runs:
 //  - kVirtual: time stands still while handlers are ready; when none is, the EventLoop jumps the
@@ -9,7 +9,8 @@
 //    `rig sim` process reached over ptys).
 //
 // Asio's waitable timers need a clock with a static now(), so the clock state is process-wide. It
-// is not thread-safe: all rig I/O runs on one thread (one io_context, design.md §3).
+// is not thread-safe: all rig I/O runs on one thread (one io_context; docs/architecture.md,
+// "One clock, one event loop, one thread").
 #pragma once
 
 #include <chrono>

@@ -1,11 +1,13 @@
-// Line settings of a serial port (docs/transport.md, "Line settings").
+// Line settings of a serial port (their keys: docs/transport.md, "Connection strings").
 //
-// Defaults are the Zaber ASCII line (zaber-ascii.md: 115200 8N1, no flow control) with DTR
-// asserted; the Arduino Due's native USB port ignores the baud rate but sends only while the host
-// holds DTR or RTS (module-hardware.md), so DTR defaults to on.
+// Defaults are the Zaber ASCII line (115200 8N1, no flow control: docs/turntable.md,
+// "The Zaber ASCII protocol") with DTR asserted; the Arduino Due's native USB port ignores the baud
+// rate but sends only while the host holds DTR or RTS (docs/module-hardware.md,
+// "The two USB serial ports"), so DTR defaults to on.
 //
 // 1200 baud is never accepted: opening either Arduino Due port at 1200 baud and closing it (the
-// "1200-baud touch") erases the board's flash, firmware included (module-hardware.md).
+// "1200-baud touch") erases the board's flash, firmware included (docs/module-hardware.md,
+// "The two USB serial ports").
 #pragma once
 
 #include <cstdint>

@@ -1,6 +1,7 @@
 // ByteStream over a serial port: Boost.Asio serial_port on the EventLoop's io_context
-// (design.md §3, "Serial I/O"). Works on real ports (/dev/ttyACM*, /dev/ttyUSB*) and on
-// pseudo-terminal slaves (/dev/pts/N), which libserialport cannot open (module-hardware.md).
+// (docs/transport.md, "Serial ports"). Works on real ports (/dev/ttyACM*, /dev/ttyUSB*) and on
+// pseudo-terminal slaves (/dev/pts/N), which libserialport cannot open (docs/module-hardware.md,
+// "The host's serial stack").
 //
 // On open the port is put in raw mode (cfmakeraw, VMIN = 1, VTIME = 0: reads return what has
 // arrived, never a premature end-of-file), marked close-on-exec and exclusive (TIOCEXCL: a second

@@ -1,4 +1,4 @@
-// Timers on virtual time without Asio's reactor (design.md §3, "Time in simulation").
+// Timers on virtual time without Asio's reactor (docs/transport.md, "Time: one clock, two modes").
 //
 // Asio's waitable timers live in the epoll reactor: every wait, cancel and expiry is a system call
 // (timerfd or eventfd, then epoll_wait on every poll), which on virtual time cost 30× more than

@@ -1,7 +1,7 @@
 // Allan analysis of the paper's static run: 7 h at 100 Hz, six channels (gyro and accelerometer,
 // 15.1 M samples), overlapping ADEV at 10 points per decade (55 τ values up to m = N/4) plus the
-// identification of the five terms per channel. Target (issue 3): ≤ 1 s wall on the 2-core
-// machine. Run with --benchmark_filter=Allan; report peak memory with /usr/bin/time -v.
+// identification of the five terms per channel. Target: ≤ 1 s wall on the 2-core machine
+// (docs/noise.md, §6). Run with --benchmark_filter=Allan; report peak memory with /usr/bin/time -v.
 #include <benchmark/benchmark.h>
 
 #include <vector>

@@ -1,7 +1,8 @@
-// Issue 7's benchmark: sequences/table4.toml (the paper's five 10-minute runs) on the simulated
-// rig, virtual time, end to end — simulated stage and module behind the real drivers, every
-// recording downloaded through the module protocol, the truth reconstructed, every estimator in
-// both init modes, everything stored in SQLite. The issue asks for ≤ 10 s wall on this machine.
+// The campaign benchmark (docs/campaign.md, "Benchmark"): sequences/table4.toml (the paper's five
+// 10-minute runs) on the simulated rig, virtual time, end to end — simulated stage and module
+// behind the real drivers, every recording downloaded through the module protocol, the truth
+// reconstructed, every estimator in both init modes, everything stored in SQLite. Target: ≤ 10 s
+// wall on the 2-core build machine.
 // Counters give the split by stage (seconds per campaign) and the database size.
 #include <benchmark/benchmark.h>
 

@@ -1,4 +1,4 @@
-// Storing one run the way the campaign engine does (issue 6 benchmark "database size per run"):
+// Storing one run the way the campaign engine does (the database size and time per run):
 // a 10-minute recording (~1.5 MB of module file), its truth at 100 Hz (60,000 samples), and
 // 8 estimators × 2 init modes with ~40 metrics each, every stage its own transaction with
 // synchronous=FULL. Counters: milliseconds per stage and database bytes per run; the /1 variant

@@ -1,10 +1,10 @@
-// Download benchmarks (issue 4): a 10-minute recording pulled by the real ModuleClient from the
+// Download benchmarks: a 10-minute recording pulled by the real ModuleClient from the
 // simulated module (the firmware core on simulated hardware) over an in-process MemoryPipe.
 //  - BM_ModuleDownload10minUnpaced: the pipe delivers at once; the wall time per download is the
 //    host + simulated-firmware CPU cost of the whole protocol exchange.
 //  - BM_ModuleDownload10minPaced115200: the pipe is paced at 115200 baud (8N1, 10 bits a byte);
 //    the counter line_rate_pct compares the download's rig (virtual) time with the line-rate
-//    limit, file bytes × 10 / 115200 s: the issue asks for ≥ 95 % of the limit.
+//    limit, file bytes × 10 / 115200 s: the target is ≥ 95 % of the limit.
 #include <benchmark/benchmark.h>
 
 #include <unistd.h>

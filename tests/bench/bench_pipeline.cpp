@@ -1,6 +1,6 @@
-// Analysis pipeline benchmark (issue 6): one stored 10-minute run (paper profile, 90 °/s × 65
-// revolutions after 100 s of rest, recorded by the simulated module and downloaded by the real
-// client) analysed from the database with every estimator in both init modes:
+// Analysis pipeline benchmark: one stored 10-minute run (paper profile, 90 °/s × 65 revolutions
+// after 100 s of rest, recorded by the simulated module and downloaded by the real client) analysed
+// from the database with every estimator in both init modes:
 //  - BM_PipelineStoredRun/threads: wall time of analyse_stored_run (load + CRC, decode,
 //    calibrate, estimators, metrics, store); counters give each stage's share in percent and
 //    its milliseconds;

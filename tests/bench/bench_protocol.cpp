@@ -1,5 +1,5 @@
-// Protocol benchmarks (issue 4): wire efficiency of a download in full read-block responses
-// (payload bytes / bytes on the wire, must be ≥ 97 %), and host-side decoding of a 10-minute
+// Protocol benchmarks: wire efficiency of a download in full read-block responses (payload bytes /
+// bytes on the wire, must be ≥ 97 %; PROTOCOL.md §2.4), and host-side decoding of a 10-minute
 // recording (must be ≥ 100 MB/s into fresh memory; Google Benchmark prints bytes_per_second).
 #include <benchmark/benchmark.h>
 

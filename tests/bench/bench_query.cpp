@@ -1,7 +1,7 @@
-// Issue 8 benchmarks on a 10,000-run database (rig db generate: 100 campaigns × 100 runs, every
-// estimator × init mode with the full metric set, raw bytes for 1 %): the common queries of
-// `rig query` and `rig compare` through the library, as the CLI runs them (read-only store, the
-// same SQL). The database is generated once into $IMURIG_BENCH_SCALE_DB (default
+// Benchmarks on a 10,000-run database (docs/results.md, "Scale"; rig db generate: 100 campaigns ×
+// 100 runs, every estimator × init mode with the full metric set, raw bytes for 1 %): the common
+// queries of `rig query` and `rig compare` through the library, as the CLI runs them (read-only
+// store, the same SQL). The database is generated once into $IMURIG_BENCH_SCALE_DB (default
 // /tmp/imurig-bench-scale-10000.db; about 2–3 minutes) and reused by later runs.
 //
 //   ./build/release/tests/bench/imurig_bench --benchmark_filter=BM_Query --benchmark_min_time=1

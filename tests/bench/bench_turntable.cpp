@@ -1,4 +1,4 @@
-// The Zaber driver against the in-process simulated stage (issue 5, "Benchmarks"):
+// The Zaber driver against the in-process simulated stage (docs/turntable.md, "Benchmarks"):
 //  - BM_ZaberRoundTripVirtual: wall time per command round trip (`get pos`) on virtual time,
 //    unpaced: the cost of the codec, driver and simulator themselves (median and p99 counters).
 //  - BM_ZaberRoundTripPaced115200: the same round trip with the pipe paced at 115200 baud; the

@@ -1,8 +1,9 @@
-// Crash safety (issue 6, design.md §7): for every named crash point of every stage, a forked
-// child runs the stage with IMURIG_CRASH_AT set and is SIGKILLed there; the parent then opens
-// the database and checks that it is sound (integrity_check, foreign keys, every store
-// invariant), that the stage is either wholly there (after_commit) or wholly absent (every
-// earlier point), that the run's status says exactly that, and that the stage can be redone.
+// Crash safety (db/README.md, "Crash points"; docs/development.md, "Test policy"): for every named
+// crash point of every stage, a forked child runs the stage with IMURIG_CRASH_AT set and is
+// SIGKILLed there; the parent then opens the database and checks that it is sound (integrity_check,
+// foreign keys, every store invariant), that the stage is either wholly there (after_commit) or
+// wholly absent (every earlier point), that the run's status says exactly that, and that the stage
+// can be redone.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <stdlib.h>

@@ -71,7 +71,7 @@ TEST(AllanNbs14, ThousandPointOverlapping) {
 }
 
 TEST(AllanNbs14, StartingAtN1FailsTheReference) {
-  // The trap the reference warns about: dropping the seed gives 2.923406e-01 at τ = 1.
+  // A known trap with this data set: dropping the seed gives 2.923406e-01 at τ = 1.
   std::vector<double> y = nbs14_1000();
   std::uint64_t n = 1234567890;
   for (double& v : y) {

@@ -130,7 +130,8 @@ TEST(AllanIdentification, FiveTermsOverTwentySeeds) {
     EXPECT_GE(covered[term_index(t)], 17) << to_string(t) << ": 95 % interval held the truth in "
                                           << covered[term_index(t)] << " of " << kSeeds;
   }
-  // The windows lie where the design says each term dominates.
+  // The windows lie where the synthetic record makes each term dominate (crossovers at 0.105,
+  // 1.1, 11.5 and 120 s; docs/noise.md, §2).
   const NoiseIdentification& id = results[0].id;
   EXPECT_LT(id[NoiseTerm::kQuantization].window.upper_s, 0.15);
   EXPECT_GT(id[NoiseTerm::kRandomWalk].window.lower_s, 0.07);

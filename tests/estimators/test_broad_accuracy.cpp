@@ -23,7 +23,7 @@ namespace {
 
 struct BroadTrial {
   const char* name;
-  double vqf_total_deg;    // the shared README's VQF figure
+  double vqf_total_deg;    // VQF's score (tests/data/broad/README.md)
   double bound_total_deg;  // measured + 0.05
 };
 
@@ -68,7 +68,7 @@ TEST(BroadAccuracy, RcfBeatsVqfOnEveryTrialAndOnTheMean) {
     std::printf("%-36s total %.3f heading %.3f inclination %.3f (VQF %.2f)\n", t.name, s.total_deg,
                 s.heading_deg, s.inclination_deg, t.vqf_total_deg);
     EXPECT_LE(s.total_deg, t.bound_total_deg) << t.name;
-    EXPECT_LE(s.total_deg, t.vqf_total_deg + 0.5) << t.name;  // the per-trial limit
+    EXPECT_LE(s.total_deg, t.vqf_total_deg + 0.5) << t.name;  // at most 0.5° worse than VQF
     EXPECT_EQ(s.unmatched, 0u) << t.name;
     sum += s.total_deg;
     vqf_sum += t.vqf_total_deg;

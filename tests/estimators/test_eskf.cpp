@@ -167,7 +167,7 @@ void run(const Scenario& sc, AttitudeEstimator& est, Observe&& observe) {
   }
 }
 
-// Attitude error split (design.md §4): e = q_est ⊗ q_true⁻¹ in the world frame.
+// Attitude error split (docs/estimators.md, "Metrics"): e = q_est ⊗ q_true⁻¹ in the world frame.
 struct ErrorAngles {
   double total, heading, inclination;
 };

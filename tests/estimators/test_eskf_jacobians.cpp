@@ -17,7 +17,8 @@ namespace {
 namespace m = eskf_models;
 
 constexpr double kEps = 1e-6;  // finite-difference step (central: truncation ~ε², rounding ~1e-10)
-constexpr double kTol = 1e-6;  // the brief's tolerance on Jacobian entries
+constexpr double kTol = 1e-6;  // per Jacobian entry: far above the differences' error, far below
+                               // any wrong term (docs/development.md, "Test policy")
 
 class Rng {
  public:

@@ -80,7 +80,7 @@ double error_deg(const MahonyFilter& f, const Quat& q_true) {
   return attitude_angle(f.attitude(), q_true) * kRadToDeg;
 }
 
-// Heading / inclination split of e = q_est ⊗ q_true⁻¹ (design.md §4, metrics).
+// Heading / inclination split of e = q_est ⊗ q_true⁻¹ (docs/estimators.md, "Metrics").
 double heading_error_deg(const Quat& q_est, const Quat& q_true) {
   const Quat e = q_est * q_true.conjugate();
   return 2.0 * std::atan2(std::abs(e.z()), std::abs(e.w())) * kRadToDeg;

@@ -1,7 +1,7 @@
-// Fuzz target for the streaming frame decoder and every message codec (design.md §7: a fuzz
-// target for every decoder). The input is a byte stream fed in splits chosen by the input's own
-// first byte, to a full-size decoder and to a small-buffer one (as on the module). Findings:
-// a crash, a sanitizer report, or a broken property:
+// Fuzz target for the streaming frame decoder and every message codec (docs/development.md,
+// "Test policy": a fuzz target for every decoder). The input is a byte stream fed in splits chosen
+// by the input's own first byte, to a full-size decoder and to a small-buffer one (as on the
+// module). Findings: a crash, a sanitizer report, or a broken property:
 //   - a kFrame result carries version 1 and a payload within kMaxPayloadSize and its header size;
 //   - a payload that decodes as its type re-encodes to the very same bytes (payloads are exact
 //     and canonical), and the re-encoded frame decodes again;

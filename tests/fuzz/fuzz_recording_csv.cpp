@@ -1,4 +1,5 @@
-// Fuzz target for the recording CSV parser (design.md §7: a fuzz target for every parser).
+// Fuzz target for the recording CSV parser (docs/development.md, "Test policy": a fuzz target for
+// every parser).
 // Arbitrary bytes go to parse_recording_csv. The only accepted failure is std::runtime_error
 // (the parser's error channel); any other exception, a crash or a sanitizer report is a finding.
 // When the input parses, the result must satisfy the format's guarantees, and writing it and

@@ -1,9 +1,10 @@
-// Fuzz target for the sequence and rig configuration parsers (design.md §7: a fuzz target for
-// every parser). Arbitrary bytes go to parse_campaign_string and parse_rig_config_string. The
-// only accepted failure is seq::ParseError, whose message must name the source; any other
-// exception, a crash or a sanitizer report is a finding. When a campaign parses, validation must
-// place every finding in the file, and a campaign without validation errors must have a finite,
-// ordered timeline and motion plans for every run (the validator's promise to the engine).
+// Fuzz target for the sequence and rig configuration parsers (docs/development.md, "Test policy": a
+// fuzz target for every parser). Arbitrary bytes go to parse_campaign_string and
+// parse_rig_config_string. The only accepted failure is seq::ParseError, whose message must name
+// the source; any other exception, a crash or a sanitizer report is a finding. When a campaign
+// parses, validation must place every finding in the file, and a campaign without validation errors
+// must have a finite, ordered timeline and motion plans for every run (the validator's promise to
+// the engine).
 //
 // toml++ is Debian's shared library, built with exceptions (sequences/toml_reader.hpp refuses a
 // build without them) and without coverage instrumentation, so libFuzzer steers by our code's

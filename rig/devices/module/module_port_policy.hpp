@@ -1,7 +1,7 @@
-// Which serial port the module client may open. The Arduino Due's programming port (USB
-// 2341:003d, the ATmega16U2 bridge) resets the SAM3X on every open, which ends a running
-// recording mid-block (module-hardware.md); the native USB port (2341:003e) does not. So the
-// client refuses the programming port while a recording may be running, and says why.
+// Which serial port the module client may open. The Arduino Due's programming port (USB 2341:003d,
+// the ATmega16U2 bridge) resets the SAM3X on every open, which ends a running recording mid-block
+// (docs/module-hardware.md, "The two USB serial ports"); the native USB port (2341:003e) does not.
+// So the client refuses the programming port while a recording may be running, and says why.
 #pragma once
 
 #include <optional>

@@ -1,5 +1,5 @@
-// Outcome of a module command: a value, or why not (design.md §2: timeouts, NAKs and link loss are
-// expected run-time events, so they are values, not exceptions).
+// Outcome of a module command: a value, or why not (timeouts, NAKs and link loss are expected
+// run-time events, so they are values, not exceptions: docs/conventions.md, "Names and errors").
 #pragma once
 
 #include <optional>

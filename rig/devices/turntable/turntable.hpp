@@ -1,6 +1,6 @@
-// The turntable as the campaign engine sees it (design.md §3, "Devices"): a small, protocol-neutral
-// interface. The Zaber ASCII driver (zaber_driver.hpp) implements it; a second protocol (e.g. GRBL
-// for a home-built stepper table) would implement the same interface beside it.
+// The turntable as the campaign engine sees it (docs/architecture.md, "Devices"): a small,
+// protocol-neutral interface. The Zaber ASCII driver (zaber_driver.hpp) implements it; a second
+// protocol (e.g. GRBL for a home-built stepper table) would implement the same interface beside it.
 //
 // Angles are degrees and rates °/s at this edge (they come from sequence files and the CLI);
 // positions carry the stage's integer microsteps too, because the truth of a run is exact in
@@ -9,7 +9,8 @@
 // the same loop keep running meanwhile. Calls are made from the top level, never from a handler.
 //
 // Expected run-time events (timeout, reject, stall, overheat, low voltage) are values: every call
-// returns a Result carrying either its value or a TurntableError (design.md §2, "Errors").
+// returns a Result carrying either its value or a TurntableError (docs/conventions.md,
+// "Names and errors").
 #pragma once
 
 #include <cstdint>
@@ -156,7 +157,7 @@ struct StageLimits {
   double max_accel_dps2 = 0.0;  // the rig configuration's limit (0: none beyond the device's)
 };
 
-// A position read-back: the truth of a run (design.md §3, "Truth on hardware"). t_host is the
+// A position read-back: the truth of a run (docs/campaign.md, "Truth on the rig"). t_host is the
 // midpoint of the request's start and the reply's arrival on RigClock; the device sampled its
 // position somewhere in [t_host − uncertainty, t_host + uncertainty].
 struct PositionReading {
@@ -175,7 +176,7 @@ struct StageStatus {
 
 // The motion last commanded, as the host expects it to run (a trapezoid from rest under the
 // acceleration in effect), anchored at the midpoint of the motion command's request and reply.
-// Between read-backs the truth is interpolated with it (design.md §3).
+// Between read-backs the truth is interpolated with it (docs/campaign.md, "Truth on the rig").
 struct CommandedMotion {
   enum class Kind { kNone, kVelocity, kRelative, kHome, kStop };
   Kind kind = Kind::kNone;

@@ -1,5 +1,6 @@
-// The turntable section of a rig configuration file (issue 5: the stage's degrees per microstep
-// come from the rig configuration, with a documented default). YAML, read with yaml-cpp:
+// The turntable section of a rig configuration file: the stage's degrees per microstep come from
+// the rig configuration (docs/turntable.md, "Rig configuration"), with a documented default,
+// because a wrong value scales every angle and rate. YAML, read with yaml-cpp:
 //
 //   turntable:
 //     port: serial:///dev/ttyUSB0?baud=115200   # connection string (docs/transport.md)

@@ -1,7 +1,7 @@
-// Zaber ASCII protocol: the one place of its grammar (shared/reference/zaber-ascii.md). The host
-// driver formats commands and parses replies, info and alerts with it; the simulated stage parses
-// commands and formats replies with the same code, so both ends speak byte for byte the same
-// grammar.
+// Zaber ASCII protocol: the one place of its grammar (docs/turntable.md,
+// "The Zaber ASCII protocol"). The host driver formats commands and parses replies, info and alerts
+// with it; the simulated stage parses commands and formats replies with the same code, so both ends
+// speak byte for byte the same grammar.
 //
 //   command  /[device [axis [id]]] words [data ...][:CC]<LF>
 //   reply    @nn a [id] OK|RJ BUSY|IDLE ww data[:CC]<CR><LF>

@@ -1,8 +1,8 @@
-// The Zaber ASCII turntable driver over a ByteStream + EventLoop (issue 5, item 1;
-// shared/reference/zaber-ascii.md). It speaks through zaber_codec (the one place of the grammar),
-// checks every reply (RJ reasons and warning flags become typed errors), matches replies to
-// requests by message id, handles alerts that arrive between replies, and raises faults while a
-// motion runs. See docs/turntable.md for units, retries and fault handling.
+// The Zaber ASCII turntable driver over a ByteStream + EventLoop. It speaks through zaber_codec
+// (the one place of the grammar), checks every reply (RJ reasons and warning flags become typed
+// errors), matches replies to requests by message id, handles alerts that arrive between replies,
+// and raises faults while a motion runs. See docs/turntable.md for the protocol, units, retries and
+// fault handling.
 //
 // Retries. A request without a valid reply in reply_timeout is re-sent — with a fresh message id,
 // so a late reply to the old one is recognised as stray — only if it is idempotent (get, set,
@@ -25,7 +25,7 @@
 namespace imurig::rig::zaber {
 
 // X-RSW60-class rotary stage (1.8° motor steps, 64 microsteps per step, 120:1 worm gear):
-// 1.8° / 64 / 120 = 0.000234375° per microstep, 1,536,000 microsteps per turn (the reference's
+// 1.8° / 64 / 120 = 0.000234375° per microstep, 1,536,000 microsteps per turn (docs/turntable.md,
 // "Units"). Take the value of your stage from its data sheet.
 inline constexpr double kDefaultDegreesPerMicrostep = 0.000234375;
 inline constexpr int kDefaultResolution = 64;

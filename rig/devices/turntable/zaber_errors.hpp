@@ -1,6 +1,6 @@
-// Zaber ASCII reject reasons and warning flags as typed values (shared/reference/zaber-ascii.md,
-// "Reject reasons" and "Warning flags"), and their mapping onto the protocol-neutral turntable
-// errors and conditions of turntable.hpp.
+// Zaber ASCII reject reasons and warning flags as typed values (docs/turntable.md,
+// "The Zaber ASCII protocol"), and their mapping onto the protocol-neutral turntable errors and
+// conditions of turntable.hpp.
 #pragma once
 
 #include <optional>
@@ -37,10 +37,11 @@ struct FlagInfo {
   WarningSeverity severity;
   StageCondition condition;
   std::string_view meaning;
-  int priority;  // 0 = highest (FD), as the reference's table orders them
+  int priority;  // 0 = highest (FD), in the protocol's priority order
 };
 
-// The flags of the reference's table, highest priority first.
+// The flags of the protocol (docs/turntable.md, "The Zaber ASCII protocol"), highest priority
+// first.
 std::span<const FlagInfo> known_flags() noexcept;
 const FlagInfo* find_flag(std::string_view code) noexcept;
 

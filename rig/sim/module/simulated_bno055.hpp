@@ -1,7 +1,7 @@
 // A register-level BNO055 on a simulated I2C bus, fed by the sensor model (rig/sim/bno055_model)
 // and the turntable world: what the firmware core reads through fw::hal::RegisterBus.
 //
-// Behaviour modelled (datasheet rev 1.4; module-hardware.md):
+// Behaviour modelled (datasheet rev 1.4; docs/module-hardware.md, "BNO055"):
 //  - after power-on (or a SYS_TRIGGER reset) the chip does not acknowledge for 650 ms; a chip that
 //    "stops responding" (fault injection) never acknowledges;
 //  - CHIP_ID and the other id registers (CHIP_ID configurable, to test a wrong part);

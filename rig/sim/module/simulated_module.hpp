@@ -1,5 +1,6 @@
-// The simulated IMU module (issue 4, item 6): the SAME firmware core as the Arduino Due
-// (firmware-protocol/firmware/module.hpp) compiled for the host, behind simulated hardware:
+// The simulated IMU module (docs/firmware.md, "Simulated module"): the SAME firmware core as the
+// Arduino Due (firmware-protocol/firmware/module.hpp) compiled for the host, behind simulated
+// hardware:
 //  - a BNO055 register bus fed by the sensor model (rig/sim/bno055_model.hpp) and the turntable
 //    world; its mode and configuration registers take effect (CONFIG mode reads zeros, a wrong
 //    chip id or a chip that does not answer gives no data),
@@ -36,7 +37,8 @@
 
 namespace imurig::sim {
 
-/// Virtual time charged per hardware operation (defaults: module-hardware.md and issue 4).
+/// Virtual time charged per hardware operation (defaults: docs/module-hardware.md, "Arduino Due";
+/// the SD figures are typical values assumed for a card, not measurements).
 struct ModuleCosts {
   // I2C at 400 kHz: 9 bit times per byte. A register read moves address + register, a repeated
   // start + address, then the data: (3 + n) bytes, so an 18-byte burst read takes 0.47 ms.

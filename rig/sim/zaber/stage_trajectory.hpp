@@ -1,7 +1,8 @@
 // The simulated stage's motion as piecewise constant-acceleration segments in microsteps
-// (design.md §3, "Time in simulation": one clock, one world). The history up to now is immutable,
-// so the state at any past instant is exact; the planned future is replaced whenever a command
-// changes the motion, and the last planned segment extrapolates (a `move vel` runs on forever).
+// (docs/turntable.md, "The simulated stage": one clock, one world). The history up to now is
+// immutable, so the state at any past instant is exact; the planned future is replaced whenever a
+// command changes the motion, and the last planned segment extrapolates (a `move vel` runs on
+// forever).
 //
 // Time is in seconds of RigClock time since start (seconds_since_start()). Each segment keeps
 // both end points and is evaluated from the nearer one, so adjacent segments meet exactly and a

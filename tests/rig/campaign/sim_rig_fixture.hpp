@@ -1,5 +1,6 @@
-// A simulated rig on virtual time with the truth test's disturbances (issue 6): the `paper`
-// profile, a module clock 50 ppm fast, and host timing jitter on both serial lines.
+// A simulated rig on virtual time with the truth test's disturbances (docs/campaign.md,
+// "Truth on the rig"): the `paper` profile, a module clock 50 ppm fast, and host timing jitter on
+// both serial lines.
 #pragma once
 
 #include <gtest/gtest.h>

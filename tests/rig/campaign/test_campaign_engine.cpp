@@ -1,4 +1,4 @@
-// Issue 7, "Must hold": campaigns on the simulated rig, virtual time.
+// The campaign engine on the simulated rig, virtual time (docs/campaign.md).
 #include <gtest/gtest.h>
 
 #include <algorithm>

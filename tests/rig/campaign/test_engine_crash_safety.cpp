@@ -1,7 +1,8 @@
-// Issue 7, "Must hold": the engine killed (SIGKILL, no cleanup) at named crash points inside open
-// transactions, mid-download, between phases and during the table's motion, on smoke.toml →
-// `rig resume` (CampaignEngine::resume on a fresh simulated rig) finishes the campaign; no
-// duplicate or half run is ever counted complete; the integrity check is ok every time.
+// The engine killed (SIGKILL, no cleanup) at named crash points (docs/campaign.md, "Crash points")
+// inside open transactions, mid-download, between phases and during the table's motion, on
+// smoke.toml → `rig resume` (CampaignEngine::resume on a fresh simulated rig) finishes the
+// campaign; no duplicate or half run is ever counted complete; the integrity check is ok every
+// time.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>

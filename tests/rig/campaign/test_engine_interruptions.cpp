@@ -1,4 +1,5 @@
-// Issue 7: interruptions (Ctrl+C once / twice, stop, abort) and bad input before anything moves.
+// Interruptions (Ctrl+C once / twice, stop, abort) and bad input before anything moves
+// (docs/campaign.md, "Failures, interruptions, resume").
 #include <gtest/gtest.h>
 
 #include "rig/sim/module/simulated_module.hpp"

@@ -1,6 +1,7 @@
-// Issue 6, "Must hold": on simulated runs (simulated stage and module, virtual time, `paper`
-// profile plus a 50 ppm module clock error and host timing jitter) the reconstructed truth is
-// within 0.1° of the world's exact truth over the whole record at 18–270 °/s; a stall is flagged.
+// The truth reconstruction (docs/campaign.md, "Truth on the rig") on simulated runs (simulated
+// stage and module, virtual time, `paper` profile plus a 50 ppm module clock error and host timing
+// jitter): the reconstructed truth must be within 0.1° of the world's exact truth over the whole
+// record at 18–270 °/s, and a stall must be flagged.
 #include <gtest/gtest.h>
 
 #include <algorithm>

@@ -1,4 +1,4 @@
-// Export → import → analyse reproduces a run's metrics EXACTLY (issue 8, "Must hold"): a run
+// Export → import → analyse reproduces a run's metrics EXACTLY (docs/exchange.md): a run
 // recorded by the simulated module and analysed with every estimator in both init modes is
 // exported; its samples.csv + truth.csv, and separately its recording.bin + truth.csv, are
 // imported into new databases and analysed with the same parameters; every metric of every

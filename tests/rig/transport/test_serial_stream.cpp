@@ -1,7 +1,7 @@
 // SerialStream through the real serial path: a pty slave opened by path as a serial port (the
 // same Asio serial_port code that drives /dev/ttyACM0), with the simulator side on the master.
-// Ptys are real file descriptors, so these tests run on wall time (design.md §3: at least one test
-// drives the real serial path over ptys); each takes a few milliseconds.
+// Ptys are real file descriptors, so these tests run on wall time (at least one test drives the
+// real serial path over ptys: docs/development.md, "Test policy"); each takes a few milliseconds.
 #include <gtest/gtest.h>
 
 #include <termios.h>

@@ -1,7 +1,7 @@
 // The real driver over a real serial path: `rig sim` in a separate process serves the simulated
 // stage on a pseudo-terminal, on scaled wall time, and the driver (and `rig table`) open the
-// printed serial URL exactly as at the lab bench (issue 5, "Must hold": one integration test on
-// scaled time).
+// printed serial URL exactly as at the lab bench (docs/turntable.md, "`rig sim`": the integration
+// test on scaled time).
 #include <gtest/gtest.h>
 
 #include <fcntl.h>
@@ -238,9 +238,9 @@ TEST(RigSimOverPty, ModuleRecordsAndDownloadsOverItsOwnPty) {
   std::filesystem::remove_all(sd);
 }
 
-// Issue 7: `rig run smoke.toml` over ptys against `rig sim` in a separate process, scaled time:
-// the whole campaign through the real serial path (Asio serial ports on pty slaves), with the
-// rig configuration naming the ports as at the bench.
+// `rig run smoke.toml` over ptys against `rig sim` in a separate process, scaled time: the whole
+// campaign through the real serial path (Asio serial ports on pty slaves), with the rig
+// configuration naming the ports as at the bench.
 TEST(RigSimOverPty, SmokeCampaignRunsOverRealSerialPorts) {
   const auto dir = std::filesystem::path(::testing::TempDir()) / "imurig_pty_campaign";
   std::filesystem::remove_all(dir);

@@ -1,5 +1,6 @@
-// The Zaber ASCII codec: every message kind, the reference's worked checksums, malformed and
-// truncated lines, unknown flags, replies out of order and alerts between replies.
+// The Zaber ASCII codec: every message kind, the protocol's worked checksums (docs/turntable.md,
+// "Grammar subset"), malformed and truncated lines, unknown flags, replies out of order and alerts
+// between replies.
 #include <gtest/gtest.h>
 
 #include <string>
@@ -115,7 +116,7 @@ TEST(ZaberCodec, ParsesRepliesOfEveryShape) {
   EXPECT_FALSE(r.busy);
   EXPECT_EQ(r.data, "1536000");
 
-  r = reply_of("@01 0 OK IDLE WR 01 WR");  // the reference's `warnings` example
+  r = reply_of("@01 0 OK IDLE WR 01 WR");  // a `warnings` reply (docs/turntable.md)
   EXPECT_EQ(r.axis, 0);
   EXPECT_EQ(r.warning, "WR");
   EXPECT_EQ(r.data, "01 WR");

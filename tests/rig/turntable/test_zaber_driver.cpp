@@ -148,7 +148,7 @@ TEST(ZaberDriver, HomesAndClearsWr) {
   EXPECT_TRUE(st->warnings.empty());
 }
 
-// The paper's campaign (Table 4): rates and turns as design.md §1 lists them.
+// The paper's campaign (Table 4): rates and turns as sequences/table4.toml runs them.
 struct Table4 {
   double rate_dps;
   double revolutions;
