@@ -3,7 +3,8 @@
 //   rig calibrate bias --input rec.csv [--window first60|auto]
 // Results and quality metrics go to stdout (table or JSON); with --out DIR also a JSON result
 // and, for the magnetometer, the x-y plot before and after calibration (the paper's Fig. 4) as
-// PNG and SVG. A refused calibration prints its metrics, then fails with the reason (exit 3, docs/cli.md).
+// PNG and SVG. A refused calibration prints its metrics, then fails with the reason (exit 3,
+// docs/cli.md).
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
