@@ -14,7 +14,14 @@ namespace {
 std::string text_cell(const Cell& cell, int precision) {
   if (std::holds_alternative<std::string>(cell)) return std::get<std::string>(cell);
   if (std::holds_alternative<double>(cell)) {
-    return fmt::format("{:.{}f}", std::get<double>(cell), precision);
+    // Fixed notation with `precision` decimals, exactly rounded like printf's %.*f; to_chars
+    // writes into the stack buffer without a format string to parse per cell.
+    const double v = std::get<double>(cell);
+    char buf[400];  // DBL_MAX in fixed notation with up to 60 decimals
+    const std::to_chars_result r =
+        std::to_chars(buf, buf + sizeof buf, v, std::chars_format::fixed, std::min(precision, 60));
+    if (r.ec == std::errc()) return std::string(buf, r.ptr);
+    return fmt::format("{:.{}f}", v, precision);
   }
   if (std::holds_alternative<std::int64_t>(cell))
     return std::to_string(std::get<std::int64_t>(cell));
@@ -100,18 +107,16 @@ void ResultTable::write(std::ostream& out, OutputFormat format) const {
 }
 
 void ResultTable::write_table(std::ostream& out) const {
-  std::vector<std::size_t> width(columns_.size());
-  std::vector<std::vector<std::string>> texts;
-  texts.reserve(rows_.size());
-  for (std::size_t c = 0; c < columns_.size(); ++c) width[c] = columns_[c].name.size();
+  const std::size_t columns = columns_.size();
+  std::vector<std::size_t> width(columns);
+  std::vector<std::string> texts;  // row-major, one allocation for the cells' handles
+  texts.reserve(rows_.size() * columns);
+  for (std::size_t c = 0; c < columns; ++c) width[c] = columns_[c].name.size();
   for (const auto& row : rows_) {
-    std::vector<std::string> line;
-    line.reserve(row.size());
     for (std::size_t c = 0; c < row.size(); ++c) {
-      line.push_back(text_cell(row[c], columns_[c].precision));
-      width[c] = std::max(width[c], line.back().size());
+      texts.push_back(text_cell(row[c], columns_[c].precision));
+      width[c] = std::max(width[c], texts.back().size());
     }
-    texts.push_back(std::move(line));
   }
   // Padding by appends, not by a formatted string per cell: a long listing is mostly padding.
   auto append_padded = [](std::string& line, const std::string& text, std::size_t w, bool right) {
@@ -127,17 +132,19 @@ void ResultTable::write_table(std::ostream& out) const {
     append_padded(header, columns_[c].name, width[c], right);
     rule += (c ? "  " : "") + std::string(width[c], '-');
   }
-  out << header << '\n' << rule << '\n';
-  std::string line;
+  std::string text = header + '\n' + rule + '\n';
+  std::size_t line_width = 0;
+  for (std::size_t w : width) line_width += w + 2;
+  text.reserve(text.size() + rows_.size() * (line_width + 1));
   for (std::size_t r = 0; r < rows_.size(); ++r) {
-    line.clear();
-    for (std::size_t c = 0; c < columns_.size(); ++c) {
-      if (c) line += "  ";
-      append_padded(line, texts[r][c], width[c], right_aligned(rows_[r][c]));
+    for (std::size_t c = 0; c < columns; ++c) {
+      if (c) text += "  ";
+      append_padded(text, texts[r * columns + c], width[c], right_aligned(rows_[r][c]));
     }
-    while (!line.empty() && line.back() == ' ') line.pop_back();
-    out << line << '\n';
+    while (text.back() == ' ') text.pop_back();  // the header line ends in '\n', never ' '
+    text += '\n';
   }
+  out.write(text.data(), static_cast<std::streamsize>(text.size()));  // one write (write_csv)
 }
 
 void ResultTable::write_csv(std::ostream& out) const {

@@ -84,10 +84,13 @@ std::string_view runs_campaigns_join(const RunFilter& filter);
 /// Binds `where.params` to `st` starting at parameter `first` (1-based); returns the next index.
 int bind_all(db::Statement& st, const SqlWhere& where, int first = 1);
 
-/// "a.id = (newest analysis of that run × estimator × init mode)", the latest-analysis rule of
-/// the view v_latest_analyses, for queries that join analyses themselves.
+/// "a is the newest analysis of its run × estimator × init mode" (no later one exists), the
+/// latest-analysis rule of the view v_latest_analyses, for queries that join analyses
+/// themselves. Written as NOT EXISTS rather than a.id = (SELECT max(b.id) ...): the same rows,
+/// and SQLite stops at the first later id in the analyses_by_run index instead of computing a
+/// maximum per row (4-5 ms less for `rig query results --rate 90` on the 10,000-run database).
 inline constexpr std::string_view kNewestAnalysisSql =
-    "a.id = (SELECT max(b.id) FROM analyses AS b WHERE b.run_id = a.run_id AND "
-    "b.estimator = a.estimator AND b.init_mode = a.init_mode)";
+    "NOT EXISTS (SELECT 1 FROM analyses AS b WHERE b.run_id = a.run_id AND "
+    "b.estimator = a.estimator AND b.init_mode = a.init_mode AND b.id > a.id)";
 
 }  // namespace imurig::results
