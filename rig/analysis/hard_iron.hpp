@@ -16,8 +16,8 @@
 namespace imurig::analysis {
 
 struct HardIronEstimate {
-  Vec3 offset_uT = Vec3::Zero();  // subtracted from every magnetometer sample (z = 0)
-  double radius_uT = 0.0;         // circle radius: the horizontal field seen by the sensor
+  Vec3 offset_uT = Vec3::Zero();  // subtracted from every magnetometer sample (circle: z = 0)
+  double radius_uT = 0.0;         // circle: the horizontal field seen by the sensor; ellipsoid: |B|
   double rms_residual_uT = 0.0;
   std::size_t points = 0;
   bool applied = false;             // false: no usable fit, samples left as measured (see `reason`)
@@ -29,6 +29,15 @@ struct HardIronEstimate {
 /// Levenberg–Marquardt, with the default quality gates of est::MagGates).
 HardIronEstimate estimate_hard_iron_xy(const ImuRecording& recording, std::int64_t start_ns,
                                        std::int64_t end_ns);
+
+/// Fits an ellipsoid (hard iron in 3-D and the 3×3 soft iron) to every magnetometer sample of a
+/// recording whose motion is not about one axis (hand-held, tumbling). Its offset is applied
+/// only when the samples cover the sphere (est::MagGates: at least half of 72 equal-area cells,
+/// thickness ratio ≥ 0.1), the fit passes every other gate, and the offset is larger than the
+/// fit's rms residual; else the samples stay as measured and `reason` says why. The soft iron is
+/// recorded, not applied: a hand-held motion's partial coverage determines it poorly (on a real
+/// trial, applying it cost the best filter 0.7° of total error).
+HardIronEstimate estimate_hard_iron_ellipsoid(const ImuRecording& recording);
 
 /// Subtracts `estimate.offset_uT` from every magnetometer sample when the estimate is applied.
 void remove_hard_iron(ImuRecording& recording, const HardIronEstimate& estimate);

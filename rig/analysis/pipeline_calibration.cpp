@@ -45,7 +45,8 @@ db::NewCalibration hard_iron_record(const CalibrationResult& c, const PipelineOp
   const est::MagQuality& q = h.calibration.quality;
   db::NewCalibration r;
   r.kind = "mag_hard_iron";
-  r.method = "circle-fit-motion-phase";
+  r.method = h.calibration.model == est::MagFitModel::kEllipsoid ? "ellipsoid-fit-recording"
+                                                                 : "circle-fit-motion-phase";
   r.value = {{"offset_uT", vec_json(h.offset_uT)},
              {"radius_uT", number_or_null(h.radius_uT)},
              {"applied", h.applied}};
@@ -56,7 +57,14 @@ db::NewCalibration hard_iron_record(const CalibrationResult& c, const PipelineOp
                {"rms_ratio", number_or_null(q.rms_ratio)},
                {"arc_rad", number_or_null(q.arc_rad)},
                {"condition_number", number_or_null(q.condition_number)},
+               {"sphere_coverage", number_or_null(q.sphere_coverage)},
+               {"thickness_ratio", number_or_null(q.thickness_ratio)},
                {"converged", q.converged}};
+  if (h.calibration.model == est::MagFitModel::kEllipsoid && h.applied) {
+    const Mat3& w = h.calibration.soft_iron;
+    r.value["soft_iron"] = {vec_json(w.row(0).transpose()), vec_json(w.row(1).transpose()),
+                            vec_json(w.row(2).transpose())};
+  }
   r.status = h.applied ? db::CalibrationStatus::kOk : db::CalibrationStatus::kRejected;
   r.program_version = options.program_version;
   return r;
@@ -126,10 +134,17 @@ void fit_hard_iron(ImuRecording& imu, const PipelineOptions& options, Calibratio
   }
   const double fraction = one_axis_fraction(imu, longest->start_ns, longest->end_ns);
   if (fraction < options.min_one_axis_fraction) {
-    c.hard_iron.reason = "the motion is not about one axis (" +
-                         io::format_shortest(std::round(fraction * 1000.0) / 10.0) +
-                         " % of the rotation about its main axis, the x-y circle needs " +
-                         io::format_shortest(options.min_one_axis_fraction * 100.0) + " %)";
+    // Not a turntable: the x-y circle does not apply. An ellipsoid over the whole recording
+    // does when the motion covered enough of the sphere; otherwise nothing is removed.
+    c.hard_iron = estimate_hard_iron_ellipsoid(imu);
+    if (!c.hard_iron.applied) {
+      c.hard_iron.reason = "the motion is not about one axis (" +
+                           io::format_shortest(std::round(fraction * 1000.0) / 10.0) +
+                           " % of the rotation about its main axis, the x-y circle needs " +
+                           io::format_shortest(options.min_one_axis_fraction * 100.0) +
+                           " %), and " + c.hard_iron.reason;
+    }
+    remove_hard_iron(imu, c.hard_iron);
     return;
   }
   c.hard_iron = estimate_hard_iron_xy(imu, longest->start_ns, longest->end_ns);
