@@ -45,11 +45,23 @@ db::NewCalibration hard_iron_record(const CalibrationResult& c, const PipelineOp
   const est::MagQuality& q = h.calibration.quality;
   db::NewCalibration r;
   r.kind = "mag_hard_iron";
-  r.method = h.calibration.model == est::MagFitModel::kEllipsoid ? "ellipsoid-fit-recording"
-                                                                 : "circle-fit-motion-phase";
+  const bool ellipsoid = h.calibration.model == est::MagFitModel::kEllipsoid;
+  r.method = ellipsoid                                           ? "ellipsoid-fit-recording"
+             : h.calibration.model == est::MagFitModel::kEllipse ? "ellipse-fit-in-plane"
+                                                                 : "circle-fit-in-plane";
   r.value = {{"offset_uT", vec_json(h.offset_uT)},
              {"radius_uT", number_or_null(h.radius_uT)},
              {"applied", h.applied}};
+  if (!ellipsoid && h.plane_normal_s.norm() > 0.0) {
+    // One axis of rotation: the plane's axis, the in-plane correction, and what it cannot see.
+    r.value["plane_normal"] = vec_json(h.plane_normal_s);
+    r.value["correction"] = {vec_json(h.correction.row(0).transpose()),
+                             vec_json(h.correction.row(1).transpose()),
+                             vec_json(h.correction.row(2).transpose())};
+    r.value["unobserved"] =
+        "the offset along plane_normal (the rotation axis): one axis of rotation does not "
+        "determine it, so it stays in the samples";
+  }
   r.quality = {{"reason", h.reason},
                {"fit_status", std::string(est::to_string(h.calibration.status))},
                {"points", h.points},
@@ -57,6 +69,10 @@ db::NewCalibration hard_iron_record(const CalibrationResult& c, const PipelineOp
                {"rms_ratio", number_or_null(q.rms_ratio)},
                {"arc_rad", number_or_null(q.arc_rad)},
                {"condition_number", number_or_null(q.condition_number)},
+               {"plane_tilt_sigma_deg", number_or_null(h.plane_tilt_sigma_deg)},
+               {"normal_to_gyro_axis_deg", number_or_null(h.normal_to_gyro_axis_deg)},
+               {"normal_to_gravity_deg", number_or_null(h.normal_to_gravity_deg)},
+               {"plane_warning", h.plane_warning},
                {"sphere_coverage", number_or_null(q.sphere_coverage)},
                {"thickness_ratio", number_or_null(q.thickness_ratio)},
                {"converged", q.converged}};
@@ -65,7 +81,9 @@ db::NewCalibration hard_iron_record(const CalibrationResult& c, const PipelineOp
     r.value["soft_iron"] = {vec_json(w.row(0).transpose()), vec_json(w.row(1).transpose()),
                             vec_json(w.row(2).transpose())};
   }
-  r.status = h.applied ? db::CalibrationStatus::kOk : db::CalibrationStatus::kRejected;
+  r.status = !h.applied                ? db::CalibrationStatus::kRejected
+             : h.plane_warning.empty() ? db::CalibrationStatus::kOk
+                                       : db::CalibrationStatus::kWarning;
   r.program_version = options.program_version;
   return r;
 }
@@ -106,19 +124,43 @@ est::BiasCalibration quietest_window_bias(const ImuRecording& imu) {
   return est::calibrate_bias(window, o);
 }
 
-// Fraction of the rotation energy Σ|ω|² about the main axis of the samples in [start, end]: 1
-// for a turntable, about 1/3 for tumbling. The x-y circle of the hard-iron fit assumes ~1.
-double one_axis_fraction(const ImuRecording& imu, std::int64_t start_ns, std::int64_t end_ns) {
+// The rotation of the samples in [start, end]: its main axis (sensor axes, unit, any sign) and
+// the fraction of the rotation energy Σ|ω|² about it, 1 for a turntable, about 1/3 for tumbling.
+// The in-plane circle of the hard-iron fit assumes ~1.
+struct RotationAxis {
+  Vec3 axis_s = Vec3::UnitZ();
+  double fraction = 0.0;
+};
+// The gyro bias is removed first: at 18 °/s a bias of 0.06 °/s across the axis would turn it
+// by 0.2°.
+RotationAxis main_rotation_axis(const ImuRecording& imu, std::int64_t start_ns, std::int64_t end_ns,
+                                const Vec3& gyro_bias_rad_s) {
   Mat3 m = Mat3::Zero();
   for (const TriadSample& s : imu.gyr) {
     if (s.t_ns >= start_ns && s.t_ns <= end_ns && est::plausible_gyr(s.v)) {
-      m += s.v * s.v.transpose();
+      const Vec3 w = s.v - gyro_bias_rad_s;
+      m += w * w.transpose();
     }
   }
   const double trace = m.trace();
-  if (!(trace > 0.0)) return 0.0;
+  if (!(trace > 0.0)) return {};
   const Eigen::SelfAdjointEigenSolver<Mat3> eig(m);
-  return eig.eigenvalues().maxCoeff() / trace;
+  return {eig.eigenvectors().col(2).normalized(), eig.eigenvalues()(2) / trace};
+}
+
+// The specific force at rest (the rest window at the start), or nullopt without one.
+std::optional<Vec3> gravity_at_rest(const ImuRecording& imu, const CalibrationResult& c) {
+  if (!(c.rest_window_s > 0.0) || imu.acc.empty() || imu.gyr.empty()) return std::nullopt;
+  const std::int64_t end_ns = imu.gyr.front().t_ns + s_to_ns(c.rest_window_s);
+  Vec3 sum = Vec3::Zero();
+  std::size_t n = 0;
+  for (const TriadSample& s : imu.acc) {
+    if (s.t_ns > end_ns) break;
+    sum += s.v;
+    ++n;
+  }
+  if (n == 0) return std::nullopt;
+  return sum / static_cast<double>(n);
 }
 
 void fit_hard_iron(ImuRecording& imu, const PipelineOptions& options, CalibrationResult& c) {
@@ -132,22 +174,25 @@ void fit_hard_iron(ImuRecording& imu, const PipelineOptions& options, Calibratio
                          " s for the circle fit";
     return;
   }
-  const double fraction = one_axis_fraction(imu, longest->start_ns, longest->end_ns);
+  const RotationAxis rotation =
+      main_rotation_axis(imu, longest->start_ns, longest->end_ns, c.gyro_bias.gyro_bias_rad_s);
+  const double fraction = rotation.fraction;
   if (fraction < options.min_one_axis_fraction) {
-    // Not a turntable: the x-y circle does not apply. An ellipsoid over the whole recording
+    // Not a turntable: the in-plane circle does not apply. An ellipsoid over the whole recording
     // does when the motion covered enough of the sphere; otherwise nothing is removed.
     c.hard_iron = estimate_hard_iron_ellipsoid(imu);
     if (!c.hard_iron.applied) {
       c.hard_iron.reason = "the motion is not about one axis (" +
                            io::format_shortest(std::round(fraction * 1000.0) / 10.0) +
-                           " % of the rotation about its main axis, the x-y circle needs " +
+                           " % of the rotation about its main axis, the in-plane circle needs " +
                            io::format_shortest(options.min_one_axis_fraction * 100.0) +
                            " %), and " + c.hard_iron.reason;
     }
     remove_hard_iron(imu, c.hard_iron);
     return;
   }
-  c.hard_iron = estimate_hard_iron_xy(imu, longest->start_ns, longest->end_ns);
+  c.hard_iron = estimate_hard_iron_in_plane(imu, longest->start_ns, longest->end_ns,
+                                            rotation.axis_s, gravity_at_rest(imu, c));
   remove_hard_iron(imu, c.hard_iron);
 }
 

@@ -82,11 +82,13 @@ std::vector<StudyRow> run_study_case(const StudyConfig& config, const sim::Scena
   const sim::ScriptedProfile profile = sim::scenario_profile(scenario, sim_config);
   sim::SimulatedRun run = sim::simulate_run(sim_config, profile, seed);
 
-  // The estimators see what a bench would give them: the decoded registers with the hard iron
-  // removed by the circle fit on the motion phase, and the known simulated Earth field.
+  // The estimators see what a bench would give them: the decoded registers with the hard and
+  // soft iron removed by the in-plane fit on the motion phase (the table axis is the known
+  // rotation axis, gravity the world's), and the known simulated Earth field.
   ImuRecording recording = run.recording;
-  const HardIronEstimate hard_iron =
-      estimate_hard_iron_xy(recording, run.motion_start_ns, run.motion_end_ns);
+  const Vec3 table_axis_s = sim_config.world.q_table_sensor.conjugate() * Vec3::UnitZ();
+  const HardIronEstimate hard_iron = estimate_hard_iron_in_plane(
+      recording, run.motion_start_ns, run.motion_end_ns, table_axis_s, std::nullopt);
   remove_hard_iron(recording, hard_iron);
 
   EstimatorRunConfig estimator_config = config.estimators;

@@ -416,7 +416,8 @@ ReconstructedTruth reconstruct_truth(const campaign::RunCapture& capture, const 
     const double t = ns_to_s(s.t_ns);
     if (!at_rest(t)) continue;
     const double turned = (model.at(t).angle_deg - theta_ref_deg) * kDegToRad;
-    mag_mean += Eigen::AngleAxisd(turned, truth.axis_b) * (s.v - options.mag_hard_iron_uT);
+    mag_mean += Eigen::AngleAxisd(turned, truth.axis_b) *
+                (options.mag_correction * (s.v - options.mag_hard_iron_uT));
     ++n_mag;
   }
   if (n_mag > 0) mag_mean /= static_cast<double>(n_mag);

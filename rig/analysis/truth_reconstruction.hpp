@@ -34,9 +34,10 @@
 namespace imurig::analysis {
 
 struct TruthOptions {
-  std::optional<Vec3> b0_world_uT;        // the reference field in NED; unset: from the rest phase
-  Vec3 mag_hard_iron_uT = Vec3::Zero();   // subtracted from the magnetometer before the heading
-  double deviation_threshold_deg = 0.05;  // docs/campaign.md, "Truth on the rig"
+  std::optional<Vec3> b0_world_uT;         // the reference field in NED; unset: from the rest phase
+  Vec3 mag_hard_iron_uT = Vec3::Zero();    // subtracted from the magnetometer before the heading
+  Mat3 mag_correction = Mat3::Identity();  // then applied (in-plane soft iron, hard_iron.hpp)
+  double deviation_threshold_deg = 0.05;   // docs/campaign.md, "Truth on the rig"
   bool refine_with_gyro = true;
   double max_gyro_shift_s = 0.05;  // a larger shift is not applied: flagged instead
   double rest_margin_s = 0.5;      // samples this close to a move do not count as rest

@@ -23,7 +23,7 @@ TruthStageResult reconstruct_stored_truth(db::Store& store, db::RunId run,
   TruthOptions truth_options = options.truth;
   if (options.remove_hard_iron && decoded.imu.has_magnetometer()) {
     // The heading at rest needs the magnetometer's hard iron out first (paper Fig. 4): the same
-    // circle fit on the motion the pipeline applies before the estimators.
+    // in-plane fit on the motion the pipeline applies before the estimators.
     PipelineOptions p;
     p.b0_world_uT = options.truth.b0_world_uT.value_or(Vec3(20.0, 0.0, 40.0));
     ImuRecording copy = decoded.imu;
@@ -33,6 +33,7 @@ TruthStageResult reconstruct_stored_truth(db::Store& store, db::RunId run,
       // motion: the truth's heading at rest needs that rest.
       if (cal.hard_iron.applied && !cal.starts_in_motion) {
         truth_options.mag_hard_iron_uT = cal.hard_iron.offset_uT;
+        truth_options.mag_correction = cal.hard_iron.correction;
       }
     } catch (const PipelineError&) {
       // No rest or no motion to fit on: the heading is taken from the raw field.
