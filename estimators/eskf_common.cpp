@@ -57,6 +57,7 @@ void EskfBaseParams::validate_base(std::string_view filter) const {
   if (!b0.allFinite() || b0.norm() <= 0.0) fail(filter, "b0", "must be a finite, non-zero field");
   require_positive(filter, "init_attitude_sigma", init_attitude_sigma);
   require_positive(filter, "init_bias_sigma", init_bias_sigma);
+  require_positive(filter, "gyro_bias_max", gyro_bias_max);
   require_positive(filter, "gyro_range", gyro_range);
   if (!(std::isfinite(gyro_saturation_excess) && gyro_saturation_excess >= 0.0)) {
     fail(filter, "gyro_saturation_excess", "must be finite and ≥ 0");
@@ -79,6 +80,7 @@ void bind_base_params(EskfBaseParams& p, ParamBinder& b) {
   b.bind("b0", p.b0, "Earth magnetic field in the NED world frame, uT");
   b.bind("init_attitude_sigma", p.init_attitude_sigma, "initial attitude sigma per axis, rad");
   b.bind("init_bias_sigma", p.init_bias_sigma, "initial gyro-bias sigma per axis, rad/s");
+  b.bind("gyro_bias_max", p.gyro_bias_max, "largest gyro bias the filter may estimate, rad/s");
   b.bind("gyro_range", p.gyro_range, "gyro range; at or beyond it an axis is saturated, rad/s");
   b.bind("gyro_saturation_excess", p.gyro_saturation_excess,
          "assumed sigma of the unknown rate beyond the range on a saturated axis, rad/s");

@@ -50,6 +50,12 @@ struct EskfBaseParams {
   double init_attitude_sigma = 1.0;
   /// Initial gyro-bias σ, rad/s per axis (0.5 °/s).
   double init_bias_sigma = 0.5 * kDegToRad;
+  /// Largest gyro bias the filter may believe, rad/s per axis (5 °/s, five times the BNO055's
+  /// ±1 °/s zero-rate offset, docs/module-hardware.md). While a gross initial error is corrected,
+  /// the cross-covariance hands part of each correction to the bias (0.5 rad/s from a start
+  /// 100° off, which then took 40 s to unlearn and left 1.2° of heading after 30 s at rest);
+  /// the estimate is kept within the physically possible range instead.
+  double gyro_bias_max = 5.0 * kDegToRad;
   /// Gyro measurement range, rad/s: an axis at or beyond it is saturated (clipped).
   double gyro_range = kGyroRangeRadS;
   /// Assumed σ of the true rate beyond the range on a saturated axis, rad/s (0.5 × range): the
@@ -69,8 +75,8 @@ struct EskfBaseParams {
 };
 
 /// Binds the shared keys: gyro_noise, gyro_bias_walk, acc_sigma, mag_sigma, b0,
-/// init_attitude_sigma, init_bias_sigma, gyro_range, gyro_saturation_excess, reset_rate,
-/// reset_angle, reset_time, reset_norm_tol.
+/// init_attitude_sigma, init_bias_sigma, gyro_bias_max, gyro_range, gyro_saturation_excess,
+/// reset_rate, reset_angle, reset_time, reset_norm_tol.
 void bind_base_params(EskfBaseParams& p, ParamBinder& binder);
 
 /// A run of consecutive inconsistent samples (re-initialisation monitor).
@@ -383,7 +389,9 @@ bool kalman_correct(EskfStateT<N>& s, Diagnostics& diag, const EskfBaseParams& p
 
   const Vec3 dtheta = dx.template head<3>();
   s.q_wb = (s.q_wb * eskf_models::exp_quat(dtheta)).normalized();
-  s.gyro_bias += dx.template segment<3>(3);
+  s.gyro_bias = (s.gyro_bias + dx.template segment<3>(3))
+                    .cwiseMax(-p.gyro_bias_max)
+                    .cwiseMin(p.gyro_bias_max);
   if constexpr (N == 9) s.lever_arm += dx.template tail<3>();
 
   // G P Gᵀ touches only the θ rows and columns: P_θθ ← G P_θθ Gᵀ, P_θx ← G P_θx (mirrored).

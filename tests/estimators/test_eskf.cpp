@@ -236,16 +236,19 @@ TEST(Eskf, ConvergesAtRestFromAnyAttitude) {
 }
 
 TEST(Eskf, PlainLinearisedFilterFailsFrom180DegreesWithoutItsMechanisms) {
-  // The measurement behind the inflation and re-initialisation (eskf.hpp, eskf_common.hpp): with
-  // both disabled, q0 = identity against a chip-up truth is still far off after 30 s.
+  // The measurement behind the inflation, the re-initialisation and the bias bound (eskf.hpp,
+  // eskf_common.hpp): with all three disabled, q0 = identity against a chip-up truth is still far
+  // off after 30 s. (With the bias bound alone, eskf ends at 2.3°.)
   Scenario sc;
   sc.duration = 30.0;
   EskfParams pe;
   pe.inflate_nis = std::numeric_limits<double>::infinity();
   pe.reset_angle = 4.0;
+  pe.gyro_bias_max = 1e3;
   Eskf eskf(pe);
   EskfAdaptiveParams pa;
   pa.reset_angle = 4.0;
+  pa.gyro_bias_max = 1e3;
   EskfAdaptive adaptive(pa);
   for (AttitudeEstimator* est :
        {static_cast<AttitudeEstimator*>(&eskf), static_cast<AttitudeEstimator*>(&adaptive)}) {
@@ -255,8 +258,9 @@ TEST(Eskf, PlainLinearisedFilterFailsFrom180DegreesWithoutItsMechanisms) {
       error = attitude_angle(tr.q_wb, e.attitude());
     });
     EXPECT_GT(error, 5.0 * kDegToRad) << est->name();
-    std::printf("[ eskf    ] %-13s without inflation/re-init: %.1f deg after 30 s\n",
-                std::string(est->name()).c_str(), error * kRadToDeg);
+    std::printf(
+        "[ eskf    ] %-13s without inflation, re-init and bias bound: %.1f deg after 30 s\n",
+        std::string(est->name()).c_str(), error * kRadToDeg);
   }
 }
 
