@@ -27,7 +27,7 @@ using ::imurig::test::run_rig;
 // a 50 Hz "optical" series 0.4 ms off the gyro clock with an occluded stretch, moving = 1 in
 // the rotation phase.
 struct AttitudeFixture {
-  fs::path dir = test::scratch_dir("rig_cli_import_attitude");
+  fs::path dir = test::fresh_scratch_dir("rig_cli_import_attitude");  // mkdtemp: ours alone
   fs::path recording = dir / "trial.csv";
   fs::path truth = dir / "trial_truth.csv";
   fs::path db = dir / "results.db";
